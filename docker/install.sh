@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The one install script: used by README.md, .ci/run and docker/Dockerfile.
+# Installs Debian's FEniCSx (dolfinx 0.5.2) and tools, makes the venv .venv (system site
+# packages, so dolfinx/petsc4py are visible), and pip-installs fem_ribbon with pyvista and pytest.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="${FEM_RIBBON_VENV:-$here/.venv}"
+sudo_cmd=""
+[ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+
+packages=(python3-dolfinx python3-dolfinx-mpc python3-slepc4py python3-scipy python3-matplotlib
+          python3-venv python3-pip gcc libc6-dev openmpi-bin git ca-certificates
+          libgl1 libxrender1 libgomp1)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install.sh: apt-get install ${missing[*]}"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+if [ ! -x "$venv/bin/python" ]; then
+  /usr/bin/python3 -m venv --system-site-packages "$venv"
+fi
+# pin numpy to Debian's build, or pip pulls numpy 2 and petsc4py stops importing
+constraints="$(mktemp)"
+/usr/bin/python3 -c "import numpy; print('numpy==' + numpy.__version__)" > "$constraints"
+"$venv/bin/pip" install -q --disable-pip-version-check -c "$constraints" -e "$here[test]"
+rm -f "$constraints"
+"$venv/bin/python" -c "import dolfinx, pyvista, fem_ribbon; print('install.sh: dolfinx', dolfinx.__version__, '| pyvista', pyvista.__version__, '| fem_ribbon', fem_ribbon.__version__)"

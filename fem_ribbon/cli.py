@@ -1,0 +1,81 @@
+"""Command line: `fem-ribbon run SCENE --out DIR [--set k=v ...] [-snes_* ...]`, `demo`, `check`."""
+import argparse
+import json
+import sys
+from importlib import resources
+from pathlib import Path
+
+__all__ = ["main"]
+
+
+def _split_petsc(argv):
+    """Separate PETSc options (-snes_*, -ksp_*, -pc_*, -mat_*, or prefixed) from ours."""
+    ours, petsc = [], {}
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a.startswith("-") and not a.startswith("--") and len(a) > 2:
+            value = ""
+            if i + 1 < len(argv) and not (argv[i + 1].startswith("-") and not _is_number(argv[i + 1])):
+                value = argv[i + 1]
+                i += 1
+            petsc[a[1:]] = value
+        else:
+            ours.append(a)
+        i += 1
+    return ours, petsc
+
+
+def _is_number(s):
+    try:
+        float(s)
+        return True
+    except ValueError:
+        return False
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="fem-ribbon", description=__doc__,
+                                epilog="PETSc options (-snes_monitor, -ksp_type ..., or with the "
+                                       "scene's prefix, -ribbon_snes_rtol 1e-10) pass through.")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="solve a scene file and write summary.json, XDMF and PNG")
+    r.add_argument("scene", help="TOML scene file")
+    r.add_argument("--out", required=True, help="output directory")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene key, e.g. --set mesh.elements=128")
+    c = sub.add_parser("check", help="validate a scene and print it with every default resolved")
+    c.add_argument("scene")
+    c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    d = sub.add_parser("demo", help="the flagship demo: a twisted Wunderlich strip")
+    d.add_argument("--out", default="fem_ribbon_demo", help="output directory")
+    d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    return p
+
+
+def main(argv=None):
+    """Entry point of the fem-ribbon console script; returns the exit code."""
+    argv = sys.argv[1:] if argv is None else argv
+    ours, petsc = _split_petsc(argv)
+    args = _parser().parse_args(ours)
+    from .scene import SceneError, load_scene
+    try:
+        if args.command == "demo":
+            path = resources.files("fem_ribbon").joinpath("scenes/twisted_strip.toml")
+            with resources.as_file(path) as p:
+                scene = load_scene(p, args.set)
+        else:
+            scene = load_scene(args.scene, args.set)
+    except SceneError as e:
+        print(f"fem-ribbon: invalid scene: {e}", file=sys.stderr)
+        return 2
+    if args.command == "check":
+        print(json.dumps(scene.as_dict(), indent=2))
+        return 0
+    from .simulation import run
+    from .solver import SolveFailure
+    try:
+        run(scene, Path(args.out), petsc_options=petsc)
+    except SolveFailure:
+        return 1
+    return 0

@@ -1,0 +1,109 @@
+"""Everything that depends on the dolfinx/petsc4py version, in one place, by feature detection.
+
+Written for dolfinx 0.5.2 (Debian 12); each helper falls back to the newer spelling when the
+old one is missing, so the rest of the package never checks a version.
+"""
+import logging
+
+import numpy as np
+import ufl
+from mpi4py import MPI
+
+import dolfinx
+import dolfinx.fem
+import dolfinx.fem.petsc
+import dolfinx.geometry
+import dolfinx.io
+import dolfinx.mesh
+
+__all__ = [
+    "interval_mesh_3d", "collapse", "locate_dofs_at", "interpolation_points", "quiet_jit_logs",
+    "assemble_vector", "assemble_matrix", "apply_lifting", "set_bc", "create_vector",
+    "create_matrix", "XDMFFile", "eval_at_points", "ufl_cell", "dolfinx_version",
+]
+
+dolfinx_version = dolfinx.__version__
+
+assemble_vector = dolfinx.fem.petsc.assemble_vector
+assemble_matrix = dolfinx.fem.petsc.assemble_matrix
+apply_lifting = dolfinx.fem.petsc.apply_lifting
+set_bc = dolfinx.fem.petsc.set_bc
+create_vector = dolfinx.fem.petsc.create_vector
+create_matrix = dolfinx.fem.petsc.create_matrix
+XDMFFile = dolfinx.io.XDMFFile
+
+
+def quiet_jit_logs():
+    """Silence the INFO lines that ffcx/cffi print for every JIT compilation."""
+    for name in ("ffcx", "UFL", "FFCX", "root", "distutils", "setuptools"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+
+
+def ufl_cell(gdim):
+    """The UFL interval cell embedded in gdim dimensions."""
+    return ufl.Cell("interval", geometric_dimension=gdim)
+
+
+def interval_mesh_3d(comm, n_elements, length):
+    """An interval mesh of [0, length] laid along e_x in 3D (a manifold mesh).
+
+    The 3D embedding lets XDMF readers warp the mesh by a 3D displacement.
+    """
+    if comm.rank == 0:
+        x = np.zeros((n_elements + 1, 3))
+        x[:, 0] = np.linspace(0.0, length, n_elements + 1)
+        cells = np.stack([np.arange(n_elements), np.arange(1, n_elements + 1)], axis=1)
+    else:
+        x = np.zeros((0, 3))
+        cells = np.zeros((0, 2), dtype=np.int64)
+    domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl_cell(3), 1, dim=3))
+    return dolfinx.mesh.create_mesh(comm, cells.astype(np.int64), x, domain)
+
+
+def locate_dofs_at(subspace, collapsed, S0):
+    """Dofs of a subspace at the vertex x[0] = S0, as [parent dofs, collapsed dofs]."""
+    return dolfinx.fem.locate_dofs_geometrical((subspace, collapsed), lambda x: np.isclose(x[0], S0))
+
+
+def collapse(subspace):
+    """Collapse a subspace; returns (space, dofs of the parent space)."""
+    out = subspace.collapse()
+    if isinstance(out, tuple):
+        return out
+    return out, subspace.dofmap.list.array  # pragma: no cover - very old API
+
+
+def interpolation_points(space):
+    """Reference interpolation points of a space's element (method in 0.5, property later)."""
+    pts = space.element.interpolation_points
+    return pts() if callable(pts) else pts
+
+
+def eval_at_points(function, points):
+    """Values of a function at physical points (n, 3), identical on every rank.
+
+    Each rank evaluates the points it owns; the owner is the lowest rank that has the point.
+    """
+    mesh = function.function_space.mesh
+    comm = mesh.comm
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    tree = dolfinx.geometry.BoundingBoxTree(mesh, mesh.topology.dim)
+    candidates = dolfinx.geometry.compute_collisions(tree, points)
+    colliding = dolfinx.geometry.compute_colliding_cells(mesh, candidates, points)
+    n_local = mesh.topology.index_map(mesh.topology.dim).size_local
+    value_size = int(np.prod(function.ufl_shape)) if function.ufl_shape else 1
+    values = np.zeros((len(points), value_size))
+    found = np.zeros(len(points), dtype=np.int32)
+    for i in range(len(points)):
+        cells = [c for c in colliding.links(i) if c < n_local]
+        if cells:
+            values[i] = function.eval(points[i], np.array([cells[0]], dtype=np.int32))
+            found[i] = 1
+    owner = np.where(found == 1, comm.rank, comm.size)
+    owner = comm.allreduce(owner, op=MPI.MIN)
+    mine = owner == comm.rank
+    values[~mine] = 0.0
+    values = comm.allreduce(values, op=MPI.SUM)
+    if np.any(owner == comm.size):
+        raise ValueError("eval_at_points: a point lies outside the mesh")
+    return values

@@ -1,0 +1,336 @@
+"""The mixed function space and the single UFL Lagrangian of a ribbon (or rod).
+
+Unknowns (eq:unknowns), with the reason for each space (degree k ≥ 1, N elements):
+
+- x ∈ CG_k³, centre-line [m]; q ∈ CG_k⁴, quaternion of the frame: both need a derivative in L².
+- R ∈ DG_{k−1}³, internal force [N], multiplier of x' = d3 (eq:adaptation).  d/dS maps
+  CG_k (one end fixed) one-to-one onto DG_{k−1}, so this pair is inf–sup stable with constant 1.
+- omega ∈ DG_{k−1}³, strains [1/m], and M ∈ DG_{k−1}³, internal moment in the material frame
+  [N m], multiplier of omega = 2 Im(q̄ q')·d_i (eq:Frame1-bis).  Same argument: the strain map
+  of a clamped frame is onto DG_{k−1}³.  At equilibrium M_i = ∂e/∂omega_i (rod).
+- ribbon only: eta ∈ CG_k, the generatrix slope: the weak form of eq:equilibrium-repeat needs
+  eta' in L², not eta'' (no Hermite element is needed); lam = (lambda_g, lambda_d) ∈ DG_{k−1}²,
+  multipliers of the geodesic (eq:geodesicConstraint) and developability
+  (eq:developabilityConstraint) constraints.  Stationarity in omega2, omega3 gives M2 = lambda_g,
+  M3 = lambda_d and M1 = ∂e/∂omega1 − eta M3: eq:constit-final.  So the ribbon is the rod plus
+  eta and two constraints, as the paper argues.
+- rho ∈ CG_1², only with pinned ends: point multipliers of the pin conditions, kept at zero away
+  from the pinned vertices (dolfinx 0.5 has no global "Real" space).
+
+The norm of q is a gauge (the frame uses q/|q|); the term (k_ref/2)(|q|² − 1)² fixes it without
+changing the solution, since nothing else depends on |q|.
+"""
+import math
+
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+import basix
+import dolfinx.fem as fem
+import dolfinx.mesh
+
+from . import compat, kinematics as kin, ops
+from .energy import ribbon_energy_density, rod_energy_density
+from .geometry import edge_functions, inverse_striction
+
+__all__ = ["Formulation", "START", "END"]
+
+START, END = 1, 2  # facet tags of the two end vertices
+
+
+def _vec(f, n):
+    return tuple(f[i] for i in range(n))
+
+
+def reference_quaternion(kappa_g, S):
+    """Quaternion of the planar reference frame: D3 turns about E2 = e_z at rate kappa_g."""
+    return kin.rotation_quaternion((0.0, 0.0, 1.0), kappa_g * S, np.cos, np.sin)
+
+
+def reference_centreline(kappa_g, S):
+    """X(S) of the planar reference configuration [m] (a straight line or a circular arc)."""
+    S = np.asarray(S, dtype=float)
+    if kappa_g == 0.0:
+        return np.stack([S, 0 * S, 0 * S])
+    return np.stack([np.sin(kappa_g * S) / kappa_g, (1 - np.cos(kappa_g * S)) / kappa_g, 0 * S])
+
+
+def pin_rows(q_c, axis):
+    """Two unit quaternions orthogonal to span{q_c, (0, axis) q_c}: the pin conditions."""
+    basis = [np.array(q_c, float), np.array(kin.qmul((0.0,) + tuple(axis), q_c), float)]
+    rows = []
+    for e in np.eye(4):
+        v = e.copy()
+        for b in basis + rows:
+            v -= np.dot(v, b) * b
+        if np.linalg.norm(v) > 1e-8:
+            rows.append(v / np.linalg.norm(v))
+        if len(rows) == 2:
+            break
+    return rows
+
+
+class Formulation:
+    """Mesh, mixed space, Lagrangian, residual, Jacobian and boundary conditions of a scene."""
+
+    def __init__(self, scene, comm):
+        self.scene = scene
+        self.comm = comm
+        self.is_ribbon = scene.is_ribbon
+        mesh_d = scene.data["mesh"]
+        self.degree = k = mesh_d["degree"]
+        self.length = L = scene.length
+        self.mesh = compat.interval_mesh_3d(comm, mesh_d["elements"], L)
+        self.kappa_g = scene.ribbon["geodesic_curvature"] if self.is_ribbon else 0.0
+        self.pinned = [n for n in ("start", "end") if scene.end(n).type == "pinned"]
+        self._build_space(k)
+        self._build_measures(k)
+        self._build_constants()
+        self.energy_density = self._energy_density()
+        self.lagrangian = self._lagrangian()
+        self.residual = self._residual()
+        self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.W))
+        self._build_bcs()
+
+    # -- spaces -----------------------------------------------------------------------------
+    def _build_space(self, k):
+        c = self.mesh.ufl_cell()
+        cg = lambda n, d=k: ufl.VectorElement("Lagrange", c, d, dim=n)
+        dg = lambda n: ufl.VectorElement("DG", c, k - 1, dim=n)
+        fields = [("x", cg(3)), ("q", cg(4)), ("R", dg(3)), ("omega", dg(3)), ("M", dg(3))]
+        if self.is_ribbon:
+            fields += [("eta", ufl.FiniteElement("Lagrange", c, k)), ("lam", dg(2))]
+        if self.pinned:
+            fields += [("rho", cg(2, 1))]
+        self.names = [n for n, _ in fields]
+        self.W = fem.FunctionSpace(self.mesh, ufl.MixedElement([e for _, e in fields]))
+        self.u = fem.Function(self.W, name="state")
+        self.index = {n: i for i, n in enumerate(self.names)}
+        self.f = dict(zip(self.names, ufl.split(self.u)))
+        self.v = dict(zip(self.names, ufl.split(ufl.TestFunction(self.W))))
+
+    def _build_measures(self, k):
+        tdim = self.mesh.topology.dim
+        self.mesh.topology.create_connectivity(tdim - 1, tdim)
+        L = self.length
+        facets, tags = [], []
+        for tag, s in ((START, 0.0), (END, L)):
+            f = dolfinx.mesh.locate_entities_boundary(self.mesh, 0, lambda x, s=s: np.isclose(x[0], s))
+            facets.append(f)
+            tags.append(np.full(len(f), tag, dtype=np.int32))
+        facets = np.concatenate(facets).astype(np.int32)
+        order = np.argsort(facets)
+        self.facet_tags = dolfinx.mesh.meshtags(self.mesh, 0, facets[order],
+                                                np.concatenate(tags)[order])
+        # M·Omega(q) has a numerator of degree 5k − 2 over |q|⁴ ≈ 1: a rule of degree 5k integrates it
+        # to well below the discretization error (3k+2 under-integrates and makes spurious modes).
+        self.quadrature_degree = 5 * k
+        md = {"quadrature_degree": self.quadrature_degree}
+        self.dx = ufl.Measure("dx", domain=self.mesh, metadata=md)
+        self.dx_nodes = ufl.Measure("dx", domain=self.mesh, metadata={
+            "quadrature_rule": "GLL", "quadrature_degree": 2 * k - 1})
+        self.ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.facet_tags)
+
+    def _build_constants(self):
+        m = self.mesh
+        sc = self.scene
+        C = lambda v: fem.Constant(m, PETSc.ScalarType(v) if np.ndim(v) == 0
+                                   else np.asarray(v, dtype=PETSc.ScalarType))
+        self.c = {}
+        if self.is_ribbon:
+            r = sc.ribbon
+            self.c["ribbon.width"] = C(r["width"])
+            self.c["ribbon.natural_curvature"] = C(r["natural_curvature"])
+            self.stiffness = r["bending_modulus"] * r["width"]  # D W [N m²]
+        else:
+            rod = sc.rod
+            self.c["rod.natural_strains"] = C(rod["natural_strains"])
+            self.stiffness = rod["bending_stiffness"][0]
+        for name in ("start", "end"):
+            e = sc.end(name)
+            self.c[f"{name}.force"] = C(e.force)
+            self.c[f"{name}.moment"] = C(e.moment)
+
+    # -- physics ----------------------------------------------------------------------------
+    def _derivative(self, f):
+        return f.dx(0)  # mesh laid along e_x: d/dx0 is d/dS
+
+    def strains_of_frame(self):
+        """Material strains 2 Im(q̄ q')·d_i computed from the frame."""
+        q = _vec(self.f["q"], 4)
+        qp = tuple(self._derivative(qi) for qi in q)
+        return kin.material_strains(q, qp)
+
+    def directors(self):
+        """UFL directors (d1, d2, d3) as 3-vectors."""
+        return tuple(ufl.as_vector(d) for d in kin.directors(_vec(self.f["q"], 4)))
+
+    def _energy_density(self):
+        omega = self.f["omega"]
+        if self.is_ribbon:
+            r = self.scene.ribbon
+            eta = self.f["eta"]
+            Kr = self.c["ribbon.natural_curvature"]
+            return ribbon_energy_density(self.scene.model, omega[0], eta, self._derivative(eta),
+                                         r["bending_modulus"], self.c["ribbon.width"],
+                                         self.kappa_g, (Kr[0], Kr[1], Kr[2]),
+                                         r["poisson_ratio"], ops.UFL)
+        rod = self.scene.rod
+        B = tuple(rod["bending_stiffness"]) + (rod["twisting_stiffness"],)
+        wr = self.c["rod.natural_strains"]
+        return rod_energy_density(_vec(omega, 3), B, (wr[0], wr[1], wr[2]))
+
+    def _lagrangian(self):
+        f, dx, ds = self.f, self.dx, self.ds
+        x, q, R, omega, M = f["x"], f["q"], f["R"], f["omega"], f["M"]
+        xp = ufl.as_vector([self._derivative(x[i]) for i in range(3)])
+        d3 = self.directors()[2]
+        Omega = ufl.as_vector(self.strains_of_frame())
+        gauge = 0.5 * self.stiffness / self.length**2 * (ufl.dot(q, q) - 1.0) ** 2
+        density = self.energy_density + ufl.dot(M, Omega - omega) + ufl.dot(R, xp - d3)
+        if self.is_ribbon:
+            lam, eta = f["lam"], f["eta"]
+            # −lambda_g C_g − lambda_d C_d with C_g = kappa_g − omega2, C_d = eta omega1 − omega3
+            density += lam[0] * (omega[1] - self.kappa_g) + lam[1] * (omega[2] - eta * omega[0])
+        # the gauge acts at the Lagrange nodes only (GLL points): between nodes a CG_k q cannot
+        # keep |q| = 1 under rotation, and penalising it there would lock the rotations
+        lag = density * dx + gauge * self.dx_nodes
+        for name, tag in (("start", START), ("end", END)):
+            lag -= ufl.dot(self.c[f"{name}.force"], x) * ds(tag)  # dead force potential
+        if self.pinned:
+            rho = f["rho"]
+            self.pin_constants = {}
+            for name in self.pinned:
+                tag = START if name == "start" else END
+                S0 = 0.0 if name == "start" else self.length
+                rows = pin_rows(reference_quaternion(self.kappa_g, S0), self.scene.end(name).pin_axis)
+                b = [fem.Constant(self.mesh, np.asarray(r, dtype=PETSc.ScalarType)) for r in rows]
+                lag += (rho[0] * ufl.dot(b[0], q) + rho[1] * ufl.dot(b[1], q)) * ds(tag)
+        return lag
+
+    def _residual(self):
+        F = ufl.derivative(self.lagrangian, self.u, ufl.TestFunction(self.W))
+        q = _vec(self.f["q"], 4)
+        psi = ufl.as_vector(kin.virtual_rotation(q, _vec(self.v["q"], 4)))
+        for name, tag in (("start", START), ("end", END)):
+            # a dead moment is not conservative for finite rotations: add its virtual work
+            F -= ufl.dot(self.c[f"{name}.moment"], psi) * self.ds(tag)
+        return F
+
+    def striction_margin(self):
+        """UFL min(1 − A V+, 1 − A V-): must stay > 0 (striction line off the ribbon)."""
+        eta = self.f["eta"]
+        A = inverse_striction(eta, self._derivative(eta), self.kappa_g)
+        Vm, Vp = edge_functions(eta, self.c["ribbon.width"], self.kappa_g, ops.UFL)
+        return ufl.min_value(1.0 - A * Vp, 1.0 - A * Vm)
+
+    # -- boundary conditions ----------------------------------------------------------------
+    def _sub(self, name):
+        sub = self.W.sub(self.index[name])
+        return sub, compat.collapse(sub)[0]
+
+    def _build_bcs(self):
+        self.bc_values = {}
+        self.bcs = []
+        for name in ("start", "end"):
+            e = self.scene.end(name)
+            S0 = 0.0 if name == "start" else self.length
+            if e.type == "free":
+                continue
+            self._add_bc(f"{name}.x", "x", S0)
+            if e.type == "clamped":
+                self._add_bc(f"{name}.q", "q", S0)
+            if self.is_ribbon and e.eta != "natural":
+                self._add_bc(f"{name}.eta", "eta", S0, value=e.eta)
+        if self.pinned:
+            sub, V = self._sub("rho")
+            keep = np.concatenate([compat.locate_dofs_at(sub, V, 0.0 if n == "start" else self.length)[1]
+                                   for n in self.pinned])
+            n_local = V.dofmap.index_map.size_local + V.dofmap.index_map.num_ghosts
+            all_dofs = np.arange(n_local * V.dofmap.index_map_bs, dtype=np.int32)
+            collapsed = np.setdiff1d(all_dofs, keep)
+            parent = np.asarray(compat.collapse(sub)[1], dtype=np.int32)[collapsed]
+            zero = fem.Function(V)
+            self.bcs.append(fem.dirichletbc(zero, [parent, collapsed], sub))
+        self.set_boundary_values({})
+
+    def _add_bc(self, key, field, S0, value=None):
+        sub, V = self._sub(field)
+        g = fem.Function(V)
+        dofs = compat.locate_dofs_at(sub, V, S0)
+        self.bc_values[key] = (g, field, S0, value)
+        self.bcs.append(fem.dirichletbc(g, dofs, sub))
+
+    def end_state(self, name, params):
+        """Prescribed (position, quaternion) of a supported end under ramp values `params`."""
+        e = self.scene.end(name)
+        S0 = 0.0 if name == "start" else self.length
+        disp = np.asarray(params.get(f"{name}.displacement", e.displacement), float)
+        angle = float(np.ravel(params.get(f"{name}.rotation_angle", e.rotation_angle))[0])
+        X0 = reference_centreline(self.kappa_g, S0).ravel() + disp
+        q0 = kin.qmul(kin.rotation_quaternion(e.rotation_axis, angle),
+                      reference_quaternion(self.kappa_g, S0))
+        return X0, np.asarray(q0, float)
+
+    def set_boundary_values(self, params):
+        """Update Dirichlet values and load constants for ramp values `params`."""
+        for key, (g, field, S0, value) in self.bc_values.items():
+            name = key.split(".")[0]
+            X0, q0 = self.end_state(name, params)
+            v = {"x": X0, "q": q0}.get(field, value)
+            v = np.atleast_1d(np.asarray(v, dtype=float))
+            g.interpolate(lambda x, v=v: np.tile(v[:, None], (1, x.shape[1])) if len(v) > 1
+                          else np.full(x.shape[1], v[0]))
+        for key, value in params.items():
+            if key in self.c:
+                self.c[key].value = np.asarray(value, dtype=float).reshape(self.c[key].value.shape)
+
+    # -- initial state ----------------------------------------------------------------------
+    def set_reference_state(self):
+        """Start from the reference configuration, plus the scene's rotation perturbation."""
+        init = self.scene.data["initial"]
+        L, kg = self.length, self.kappa_g
+        eps, axis, mode = init["perturbation"], init["perturbation_axis"], init["perturbation_mode"]
+        shape = np.cos if init["perturbation_shape"] == "cos" else np.sin
+
+        helix = np.asarray(init["helix_strains"], float)
+        Omega = sum(w * np.asarray(e) for w, e in zip(helix, kin.E))
+        rate = np.linalg.norm(Omega)
+
+        def frame(S):
+            if init["shape"] == "helix":  # constant material strains: q = exp(S Omega / 2)
+                qr = kin.rotation_quaternion(Omega / rate, rate * S, np.cos, np.sin)
+            else:
+                qr = reference_quaternion(kg, S)
+            qp = kin.rotation_quaternion(axis, eps * shape(mode * np.pi * S / L), np.cos, np.sin)
+            return kin.qmul(qp, qr)
+
+        S_fine = np.linspace(0.0, L, 4001)
+        d3 = np.array(kin.rotate(frame(S_fine), kin.E[2]))
+        x_fine = np.concatenate([np.zeros((3, 1)), np.cumsum(0.5 * (d3[:, 1:] + d3[:, :-1])
+                                 * np.diff(S_fine), axis=1)], axis=1)
+        self.u.x.array[:] = 0.0
+        self._interp("x", lambda p: np.array([np.interp(p[0], S_fine, xi) for xi in x_fine]))
+        self._interp("q", lambda p: np.array(frame(p[0])))
+        if self.is_ribbon:
+            self._interp("eta", lambda p: np.full(p.shape[1], init["eta"]))
+        self.u.x.scatter_forward()
+        self.project_strains()
+
+    def project_strains(self):
+        """Set the strain unknowns to the strains of the current frame (interpolated)."""
+        sub, V = self._sub("omega")
+        expr = fem.Expression(ufl.as_vector(self.strains_of_frame()),
+                              compat.interpolation_points(V))
+        tmp = fem.Function(V)
+        tmp.interpolate(expr)
+        self.u.x.array[np.asarray(compat.collapse(sub)[1])] = tmp.x.array
+        self.u.x.scatter_forward()
+
+    def _interp(self, field, fn):
+        sub, V = self._sub(field)
+        tmp = fem.Function(V)
+        tmp.interpolate(fn)
+        dofs = compat.collapse(sub)[1]
+        self.u.x.array[np.asarray(dofs)] = tmp.x.array

@@ -1,0 +1,112 @@
+"""Point values of the solution and the observables recorded along the load path."""
+import numpy as np
+import ufl
+from mpi4py import MPI
+
+import dolfinx.fem as fem
+
+from . import compat, exact, kinematics as kin
+
+__all__ = ["Sampler", "observe"]
+
+
+class Sampler:
+    """Evaluates the unknowns and derived fields of a Formulation at arc-length stations."""
+
+    def __init__(self, formulation):
+        self.fm = formulation
+        self._subs = {n: compat.collapse(formulation.W.sub(i))
+                      for n, i in formulation.index.items()}
+        self._energy = fem.form(formulation.energy_density * formulation.dx)
+
+    def field(self, name):
+        """A standalone copy of one unknown field."""
+        V, dofs = self._subs[name]
+        f = fem.Function(V)
+        f.x.array[:] = self.fm.u.x.array[np.asarray(dofs)]
+        return f
+
+    def at(self, S, names=("x", "q", "R", "omega", "M", "eta", "lam")):
+        """Dict of arrays (n, ...) at stations S [m]; adds d1, d2, d3 and M_spatial."""
+        S = np.atleast_1d(np.asarray(S, dtype=float))
+        pts = np.zeros((len(S), 3))
+        pts[:, 0] = np.clip(S, 0.0, self.fm.length)
+        out = {n: compat.eval_at_points(self.field(n), pts) for n in names if n in self._subs}
+        q = out["q"].T
+        d = [np.array(kin.rotate(q, e)).T for e in kin.E]
+        out["d1"], out["d2"], out["d3"] = d
+        if "M" in out:
+            out["M_spatial"] = sum(out["M"][:, [i]] * d[i] for i in range(3))
+        if "eta" in out:
+            out["eta"] = out["eta"][:, 0]
+        return out
+
+    def energy(self):
+        """Elastic energy E = ∫ e dS [J]."""
+        return self.fm.comm.allreduce(fem.assemble_scalar(self._energy), op=MPI.SUM)
+
+
+def _rotation_angle(q):
+    """Signed rotation angle [rad] of quaternion q and its unit axis."""
+    q = np.asarray(q, float) / np.linalg.norm(q)
+    if q[0] < 0:
+        q = -q
+    s = np.linalg.norm(q[1:])
+    axis = q[1:] / s if s > 0 else np.array([1.0, 0.0, 0.0])
+    return 2.0 * np.arctan2(s, q[0]), axis
+
+
+def observe(sampler, names, scene, solver=None):
+    """The scene's observables for the current state, as a flat dict of floats and lists."""
+    fm = sampler.fm
+    L = fm.length
+    ends = sampler.at([0.0, L])
+    out = {}
+    for name in names:
+        if name == "energy":
+            E = sampler.energy()
+            out["energy"] = E
+            out["energy_normalized"] = 2.0 * E / fm.stiffness
+        elif name == "end_force":
+            out["end_force"] = ends["R"][1].tolist()
+            out["start_force"] = ends["R"][0].tolist()
+        elif name == "end_moment":
+            out["end_moment"] = ends["M_spatial"][1].tolist()
+            out["start_moment"] = ends["M_spatial"][0].tolist()
+        elif name == "end_position":
+            out["end_position"] = ends["x"][1].tolist()
+        elif name == "end_rotation":
+            for i, end in enumerate(("start", "end")):
+                angle, axis = _rotation_angle(ends["q"][i])
+                out[f"{end}_rotation_angle"] = angle
+                out[f"{end}_rotation_axis"] = axis.tolist()
+        elif name == "midspan_deflection":
+            mid = sampler.at([0.5 * L])["x"][0]
+            chord = ends["x"][1] - ends["x"][0]
+            rel = mid - ends["x"][0]
+            n = np.linalg.norm(chord)
+            perp = rel - (np.dot(rel, chord) / n**2) * chord if n > 0 else rel
+            out["midspan_deflection"] = float(np.linalg.norm(perp))
+        elif name == "max_abs_eta_prime_w" and fm.is_ribbon:
+            S = np.linspace(0.0, L, 8 * scene.data["mesh"]["elements"] + 1)
+            eta = sampler.at(S, names=("x", "q", "eta"))["eta"]
+            W = float(fm.c["ribbon.width"].value)
+            out["max_abs_eta_prime_w"] = float(np.max(np.abs(np.gradient(eta, S))) * W)
+        elif name == "elastica":
+            out.update(_elastica(sampler, ends, L))
+    return out
+
+
+def _elastica(sampler, ends, L):
+    """Pinned–pinned planar elastica in the (e_x, e_z) plane, beside its closed form."""
+    fm = sampler.fm
+    alpha = abs(2.0 * np.arctan2(ends["q"][0][2], ends["q"][0][0]))
+    P = -ends["R"][0][0]
+    P_E = np.pi**2 * fm.stiffness / L**2
+    Delta = L - (ends["x"][1][0] - ends["x"][0][0])
+    w_mid = abs(sampler.at([0.5 * L])["x"][0][2])
+    ref = exact.elastica_pinned(alpha)
+    return {"alpha_deg": float(np.degrees(alpha)),
+            "P_over_PE": P / P_E, "P_over_PE_exact": float(ref["P_over_PE"]),
+            "Delta_over_L": Delta / L, "Delta_over_L_exact": float(ref["Delta_over_L"]),
+            "deflection_over_L": w_mid / L, "deflection_over_L_exact": float(ref["deflection_over_L"])}

@@ -1,0 +1,16 @@
+"""Two arithmetic back-ends, UFL and numpy, so each formula is written once and used by both."""
+import types
+
+import numpy as np
+import ufl
+
+__all__ = ["UFL", "NUMPY"]
+
+UFL = types.SimpleNamespace(
+    log=ufl.ln, sqrt=ufl.sqrt, abs=abs,
+    where=lambda cond, a, b: ufl.conditional(cond, a, b),
+    lt=ufl.lt, max=lambda a, b: ufl.max_value(a, b),
+)
+NUMPY = types.SimpleNamespace(
+    log=np.log, sqrt=np.sqrt, abs=np.abs, where=np.where, lt=np.less, max=np.maximum,
+)

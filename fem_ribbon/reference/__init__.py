@@ -1,0 +1,3 @@
+"""Independent reference solutions used to verify the finite-element ribbon code."""
+
+__all__ = []

@@ -1,0 +1,1 @@
+"""Post-processing of ribbon solutions: pictures and derived quantities."""

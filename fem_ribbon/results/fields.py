@@ -1,0 +1,51 @@
+"""Output fields over S, interpolated to P1 for XDMF and for sampling pictures."""
+import numpy as np
+import ufl
+
+import dolfinx.fem as fem
+
+from .. import compat
+
+__all__ = ["OutputFields"]
+
+
+class OutputFields:
+    """P1 fields of the current state: x, displacement, d1 d2 d3, eta, omega, R, M, M2, M3, e."""
+
+    def __init__(self, formulation):
+        fm = self.fm = formulation
+        mesh = fm.mesh
+        V3 = fem.FunctionSpace(mesh, ufl.VectorElement("Lagrange", mesh.ufl_cell(), 1, dim=3))
+        V1 = fem.FunctionSpace(mesh, ("Lagrange", 1))
+        f = fm.f
+        d1, d2, d3 = fm.directors()
+        M = f["M"]
+        X = ufl.SpatialCoordinate(mesh)
+        exprs = {
+            "x": (V3, f["x"]),
+            "displacement": (V3, f["x"] - X),  # ParaView: Warp By Vector shows the centre-line
+            "d1": (V3, d1), "d2": (V3, d2), "d3": (V3, d3),
+            "omega": (V3, f["omega"]),
+            "R": (V3, f["R"]),
+            "M": (V3, M[0] * d1 + M[1] * d2 + M[2] * d3),
+            "M2": (V1, M[1]), "M3": (V1, M[2]),
+            "energy_density": (V1, fm.energy_density),
+        }
+        if fm.is_ribbon:
+            exprs["eta"] = (V1, f["eta"])
+        self.functions, self._exprs = {}, {}
+        for name, (V, e) in exprs.items():
+            self.functions[name] = fem.Function(V, name=name)
+            self._exprs[name] = fem.Expression(e, compat.interpolation_points(V))
+        self.update()
+
+    def update(self):
+        """Re-interpolate every field from the current state."""
+        for name, e in self._exprs.items():
+            self.functions[name].interpolate(e)
+
+    def sample(self, S, names):
+        """Dict name -> array at stations S (identical on all ranks)."""
+        pts = np.zeros((len(S), 3))
+        pts[:, 0] = np.clip(S, 0.0, self.fm.length)
+        return {n: compat.eval_at_points(self.functions[n], pts).squeeze() for n in names}

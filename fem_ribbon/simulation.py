@@ -1,0 +1,165 @@
+"""One run: validated scene -> formulation -> load path -> summary, XDMF and picture."""
+import dataclasses
+import time
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from . import compat
+from .formulation import Formulation
+from .geometry import edge_functions
+from .observables import Sampler, observe
+from .results.fields import OutputFields
+from .results.summary import write_summary
+from .results.xdmf import XDMFWriter
+from .solver import NonlinearSolver, SolveFailure, run_load_path
+
+__all__ = ["Simulation", "run"]
+
+
+@dataclasses.dataclass
+class Simulation:
+    """What a run leaves behind: the summary, the live formulation and its helpers."""
+    summary: dict
+    formulation: Formulation
+    solver: NonlinearSolver
+    sampler: Sampler
+    fields: OutputFields
+    steps: list
+    files: dict
+
+
+def _say(comm, report):
+    return (lambda *a: report(*a)) if comm.rank == 0 else (lambda *a: None)
+
+
+def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, initial=None):
+    """Solve a scene along its load path and write the results into `out` (if given).
+
+    `initial`, if given, is called with the Formulation to set the starting state (default:
+    the reference configuration with the scene's perturbation).  Raises SolveFailure after
+    writing what converged, with `.simulation` attached.
+    """
+    compat.quiet_jit_logs()
+    say = _say(comm, report)
+    t_start = time.perf_counter()
+    fm = Formulation(scene, comm)
+    (initial or Formulation.set_reference_state)(fm)
+    solver = NonlinearSolver(fm, scene.data["solver"]["prefix"], scene.data["solver"]["options"],
+                             petsc_options)
+    sampler = Sampler(fm)
+    fields = OutputFields(fm)
+    jit = solver.jit_time + _elapsed_jit(fields)
+    dofs = fm.W.dofmap.index_map.size_global * fm.W.dofmap.index_map_bs
+    say(f"fem_ribbon: model {scene.model}, {scene.data['mesh']['elements']} elements of degree "
+        f"{fm.degree}, {dofs} dofs, {len(scene.ramps)} ramped parameter(s) in "
+        f"{scene.data['load']['steps']} step(s); forms compiled in {jit:.2f} s")
+    files = {}
+    out = Path(out) if out else None
+    writer = None
+    if out:
+        if comm.rank == 0:
+            out.mkdir(parents=True, exist_ok=True)
+        comm.barrier()
+        if scene.data["output"]["xdmf"]:
+            files["xdmf"] = str(out / "ribbon.xdmf")
+            writer = XDMFWriter(files["xdmf"], fields)
+    names = scene.data["output"]["observables"]
+
+    def on_step(values):
+        obs = observe(sampler, names, scene)
+        if fm.is_ribbon:
+            obs["striction_margin"] = solver.striction_margin()
+        if writer:
+            writer.write(len(on_step.done) + 1.0)
+        on_step.done.append(1)
+        return obs
+    on_step.done = []
+
+    failure, steps = None, []
+    try:
+        steps = run_load_path(fm, solver, scene, on_step, say)
+    except SolveFailure as err:
+        failure, steps = err, err.steps
+        say(f"fem_ribbon: FAILED: {err}")
+    if writer:
+        writer.close()
+    summary = _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start)
+    sim = Simulation(summary, fm, solver, sampler, fields, steps, files)
+    if out:
+        fields.update()
+        if scene.data["output"]["picture"] and steps:
+            files["picture"] = str(out / "ribbon.png")
+            picture(sim, files["picture"])
+        files["summary"] = str(out / "summary.json")
+        summary["files"] = files
+        if comm.rank == 0:
+            sim.summary = write_summary(files["summary"], summary)
+    say(f"fem_ribbon: {'converged' if summary['converged'] else 'NOT converged'}; energy E = "
+        f"{summary['energy']:.10g}, 2E/(stiffness) = {summary['energy_normalized']:.10g}, "
+        f"{summary['newton_iterations']} Newton iterations in {len(steps)} step(s), "
+        f"solve {summary['wall_time_s']['solve']:.2f} s")
+    for kind, path in files.items():
+        say(f"  {kind:8s} {path}")
+    if failure:
+        failure.simulation = sim
+        raise failure
+    return sim
+
+
+def _elapsed_jit(fields):
+    return 0.0  # the output expressions compile with the forms above; timed there
+
+
+def _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start):
+    energy = sampler.energy() if steps else float("nan")
+    total = time.perf_counter() - t_start
+    s = {
+        "converged": failure is None and bool(steps),
+        "model": scene.model,
+        "energy": energy,
+        "energy_normalized": 2.0 * energy / fm.stiffness,
+        "energy_normalization": "2E/(D W)" if fm.is_ribbon else "2E/B1",
+        "newton_iterations": int(sum(st.iterations for st in steps)),
+        "load_steps": len(steps),
+        "wall_time_s": {"jit": jit, "solve": solver.solve_time, "total": total},
+        "n_elements": scene.data["mesh"]["elements"],
+        "degree": fm.degree,
+        "dofs": dofs,
+        "mpi_ranks": fm.comm.size,
+        "petsc_options_prefix": solver.prefix,
+        "petsc_options": solver.options,
+        "dolfinx_version": compat.dolfinx_version,
+        "scene": scene.as_dict(),
+        "scene_source": scene.source,
+        "observables": [dict(step=st.step, t=st.t, newton_iterations=st.iterations,
+                             residual=st.residual, retries=st.retries, **st.values,
+                             **st.observables) for st in steps],
+    }
+    if failure:
+        s["failure"] = {"message": str(failure), "snes_reason": failure.reason,
+                        "step": failure.step, "t": failure.t, "residual": failure.residual}
+    return s
+
+
+def picture(sim, path, n=None):
+    """Render the current ribbon (or rod centre-line as a thin strip) to a PNG."""
+    from .results.picture import render_ribbon
+    fm = sim.formulation
+    n = n or min(2001, 8 * fm.scene.data["mesh"]["elements"] + 1)
+    S = np.linspace(0.0, fm.length, n)
+    names = ["x", "d1", "d3", "energy_density"] + (["eta"] if fm.is_ribbon else [])
+    v = sim.fields.sample(S, names)
+    if fm.is_ribbon:
+        W = float(fm.c["ribbon.width"].value)
+        Vm, Vp = edge_functions(v["eta"], W, fm.kappa_g)
+        eta = v["eta"]
+    else:
+        eta, Vm, Vp = np.zeros(n), -0.01 * fm.length, 0.01 * fm.length
+    if fm.comm.rank == 0:
+        title = f"{fm.scene.model}: E = {sim.summary['energy']:.6g}"
+        render_ribbon(path, v["x"], v["d1"], v["d3"], eta, Vm + 0 * eta, Vp + 0 * eta,
+                      scalars=v["energy_density"], scalars_name="energy density e [J/m]",
+                      title=title)
+    fm.comm.barrier()

@@ -1,0 +1,215 @@
+"""PETSc SNES on dolfinx assembly, and the stepped load path with retries.
+
+Options: defaults < scene `solver.options` < command line, all under the scene's options
+prefix (default 'ribbon_'), so `-ribbon_snes_monitor` or `-ribbon_ksp_type gmres` work as in
+any PETSc code.
+"""
+import dataclasses
+import time
+
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+import basix
+import dolfinx.fem as fem
+
+from . import compat
+from .scene import ramp_values
+
+__all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
+           "snes_reason_name"]
+
+DEFAULT_OPTIONS = {
+    "snes_type": "newtonls",
+    "snes_linesearch_type": "bt",
+    "snes_rtol": 1e-12,
+    "snes_atol": 1e-11,
+    "snes_stol": 0.0,
+    "snes_max_it": 40,
+    "ksp_type": "preonly",
+    "pc_type": "lu",
+    "pc_factor_mat_solver_type": "mumps",
+}
+
+
+def snes_reason_name(reason):
+    """Name of a SNESConvergedReason code."""
+    for name in dir(PETSc.SNES.ConvergedReason):
+        if not name.startswith("_") and getattr(PETSc.SNES.ConvergedReason, name) == reason:
+            return name
+    return str(reason)
+
+
+class SolveFailure(RuntimeError):
+    """A load step that did not converge even after the allowed retries."""
+
+    def __init__(self, message, reason=None, step=None, t=None, residual=None):
+        super().__init__(message)
+        self.reason, self.step, self.t, self.residual = reason, step, t, residual
+
+
+class NonlinearSolver:
+    """Newton (SNES) on the residual and Jacobian of a Formulation."""
+
+    def __init__(self, formulation, prefix="ribbon_", options=None, command_line=None):
+        self.fm = formulation
+        t0 = time.perf_counter()
+        self.F_form = fem.form(formulation.residual)
+        self.J_form = fem.form(formulation.jacobian)
+        self._domain_expr = None
+        if formulation.is_ribbon and formulation.scene.model == "wunderlich":
+            pts, _ = basix.make_quadrature(basix.CellType.interval, formulation.quadrature_degree)
+            self._domain_expr = fem.Expression(formulation.striction_margin(), pts)
+        self.jit_time = time.perf_counter() - t0
+        self.b = compat.create_vector(self.F_form)
+        self.A = compat.create_matrix(self.J_form)
+        self.x = self.b.duplicate()
+        self.snes = PETSc.SNES().create(formulation.comm)
+        self.prefix = prefix
+        self._set_options(prefix, options or {}, command_line or {})
+        self.snes.setOptionsPrefix(prefix)
+        self.snes.setFunction(self._F, self.b)
+        self.snes.setJacobian(self._J, self.A)
+        self.snes.setMonitor(self._monitor)
+        self.snes.setFromOptions()
+        self.history = []
+        self.domain_violations = 0
+        self.solve_time = 0.0
+        self.assembly_calls = 0
+
+    def _set_options(self, prefix, scene_options, command_line):
+        opts = PETSc.Options()
+        merged = dict(DEFAULT_OPTIONS)
+        merged.update(scene_options)
+        for key, value in merged.items():
+            opts[prefix + key] = value
+        for key, value in command_line.items():  # the command line has the last word
+            key = key.lstrip("-")
+            opts[key if key.startswith(prefix) else prefix + key] = value
+        self.options = {k: str(v) for k, v in merged.items()}
+        self.options.update({k.lstrip("-"): str(v) for k, v in command_line.items()})
+
+    def striction_margin(self):
+        """min over quadrature points of 1 − A V± (∞ for models without a striction line)."""
+        if self._domain_expr is None:
+            return np.inf
+        mesh = self.fm.mesh
+        n = mesh.topology.index_map(mesh.topology.dim).size_local
+        vals = self._domain_expr.eval(np.arange(n, dtype=np.int32))
+        local = np.min(vals) if vals.size else np.inf
+        from mpi4py import MPI
+        return mesh.comm.allreduce(local, op=MPI.MIN)
+
+    def _F(self, snes, x, F):
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        x.copy(self.fm.u.vector)
+        self.fm.u.vector.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        if self.striction_margin() <= 0.0:
+            # striction line on the ribbon: the log is undefined; an infinite residual makes the
+            # line search cut the Newton step back (PETSc treats Inf as a failed trial step)
+            self.domain_violations += 1
+            F.set(np.inf)
+            return
+        with F.localForm() as f:
+            f.set(0.0)
+        compat.assemble_vector(F, self.F_form)
+        compat.apply_lifting(F, [self.J_form], bcs=[self.fm.bcs], x0=[x], scale=-1.0)
+        F.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        compat.set_bc(F, self.fm.bcs, x, -1.0)
+        self.assembly_calls += 1
+
+    def _J(self, snes, x, J, P):
+        J.zeroEntries()
+        compat.assemble_matrix(J, self.J_form, bcs=self.fm.bcs)
+        J.assemble()
+
+    def _monitor(self, snes, it, norm):
+        self.history.append((it, norm))
+
+    def solve(self):
+        """One Newton solve from the current state; returns (converged, iterations, residual)."""
+        self.history = []
+        t0 = time.perf_counter()
+        self.fm.u.vector.copy(self.x)
+        self.snes.solve(None, self.x)
+        self.solve_time += time.perf_counter() - t0
+        reason = self.snes.getConvergedReason()
+        residual = self.history[-1][1] if self.history else np.nan
+        ok = reason > 0 and np.isfinite(residual)
+        if ok:
+            self.x.copy(self.fm.u.vector)
+            self.fm.u.x.scatter_forward()
+        return ok, self.snes.getIterationNumber(), residual, reason
+
+
+@dataclasses.dataclass
+class LoadStep:
+    """One converged point of the load path."""
+    step: int
+    t: float
+    values: dict
+    iterations: int
+    residual: float
+    retries: int
+    observables: dict
+
+
+def run_load_path(formulation, solver, scene, observe=None, report=print):
+    """Step the ramped parameters from start to stop; returns the list of LoadStep.
+
+    A failed increment is halved (up to load.max_retries times); then SolveFailure is raised
+    with the converged steps attached as `.steps`, and the formulation holds the last
+    converged state, so nothing computed is lost.
+    """
+    load = scene.data["load"]
+    n_steps = load["steps"] if scene.ramps else 1
+    dt_nominal = 1.0 / n_steps
+    dt, t, steps, retries, previous = dt_nominal, 0.0, [], 0, None
+    dt_min = dt_nominal / 2.0 ** load["max_retries"]  # a path that stalls below this has failed
+    while t < 1.0 - 1e-12:
+        next_grid = (np.floor(t / dt_nominal + 1e-9) + 1.0) * dt_nominal
+        t_new = min(1.0, t + dt) if load["adaptive"] else min(1.0, t + dt, next_grid)
+        values = ramp_values(scene, t_new)
+        saved = formulation.u.x.array.copy()
+        formulation.set_boundary_values(values)
+        if previous is not None and t > previous[0]:
+            # secant predictor along the path: Newton starts close to the new solution
+            t_prev, u_prev = previous
+            formulation.u.x.array[:] = saved + (t_new - t) / (t - t_prev) * (saved - u_prev)
+        ok, its, res, reason = solver.solve()
+        if not ok:
+            formulation.u.x.array[:] = saved
+            retries += 1
+            report(f"  step at t = {t_new:.4g} failed ({snes_reason_name(reason)}, "
+                   f"{its} iterations, residual {res:.3e}); retry {retries} with dt = {dt / 2:.3g}")
+            if dt / 2.0 < dt_min or retries > load["max_retries"]:
+                formulation.set_boundary_values(ramp_values(scene, t))
+                err = SolveFailure(
+                    f"load step {len(steps) + 1} (t = {t_new:.6g}) did not converge: SNES reason "
+                    f"{snes_reason_name(reason)} ({reason}) after {its} iterations, residual "
+                    f"{res:.3e}; increments down to {dt:.3g} (of {dt_nominal:.3g}) also failed",
+                    reason=snes_reason_name(reason), step=len(steps) + 1, t=t_new, residual=res)
+                err.steps = steps
+                raise err
+            dt /= 2.0
+            continue
+        previous = (t, saved)
+        t = t_new
+        obs = observe(values) if observe else {}
+        steps.append(LoadStep(len(steps) + 1, t, {k: np.asarray(v).tolist() for k, v in values.items()},
+                              its, float(res), retries, obs))
+        report(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"
+               + "".join(f"  {k} = {_fmt(v)}" for k, v in list(obs.items())[:3]))
+        if load["adaptive"] and its <= 4:
+            dt = min(2.0 * dt, 4 * dt_nominal)
+        elif not load["adaptive"]:
+            dt = min(2.0 * dt, dt_nominal)
+        retries = 0
+    return steps
+
+
+def _fmt(v):
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(f"{float(c):.4g}" for c in np.ravel(v)) + "]"
+    return f"{float(v):.6g}" if isinstance(v, (int, float, np.floating)) else str(v)
