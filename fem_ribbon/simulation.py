@@ -145,12 +145,12 @@ def _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start):
 
 def picture(sim, path, n=None):
     """Render the current ribbon (or rod centre-line as a thin strip) to a PNG."""
-    from .results.picture import render_ribbon
+    from .results.render_process import render_ribbon_in_subprocess
     fm = sim.formulation
     n = n or min(2001, 8 * fm.scene.data["mesh"]["elements"] + 1)
     S = np.linspace(0.0, fm.length, n)
-    names = ["x", "d1", "d3", "energy_density"] + (["eta"] if fm.is_ribbon else [])
-    v = sim.fields.sample(S, names)
+    v = sim.sampler.at(S, names=("x", "q", "eta"))  # the degree-k state, not its P1 copy
+    v.update(sim.fields.sample(S, ["energy_density"]))
     if fm.is_ribbon:
         W = float(fm.c["ribbon.width"].value)
         Vm, Vp = edge_functions(v["eta"], W, fm.kappa_g)
@@ -159,7 +159,8 @@ def picture(sim, path, n=None):
         eta, Vm, Vp = np.zeros(n), -0.01 * fm.length, 0.01 * fm.length
     if fm.comm.rank == 0:
         title = f"{fm.scene.model}: E = {sim.summary['energy']:.6g}"
-        render_ribbon(path, v["x"], v["d1"], v["d3"], eta, Vm + 0 * eta, Vp + 0 * eta,
-                      scalars=v["energy_density"], scalars_name="energy density e [J/m]",
-                      title=title)
+        render_ribbon_in_subprocess(
+            path, {"scalars_name": "energy density e [J/m]", "title": title},
+            x=v["x"], d1=v["d1"], d3=v["d3"], eta=eta, V_minus=Vm + 0 * eta,
+            V_plus=Vp + 0 * eta, scalars=v["energy_density"])
     fm.comm.barrier()

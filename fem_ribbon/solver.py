@@ -177,6 +177,8 @@ def run_load_path(formulation, solver, scene, observe=None, report=print):
             # secant predictor along the path: Newton starts close to the new solution
             t_prev, u_prev = previous
             formulation.u.x.array[:] = saved + (t_new - t) / (t - t_prev) * (saved - u_prev)
+            if solver.striction_margin() <= 0.0:  # the prediction left the model's domain
+                formulation.u.x.array[:] = saved
         ok, its, res, reason = solver.solve()
         if not ok:
             formulation.u.x.array[:] = saved
@@ -194,7 +196,7 @@ def run_load_path(formulation, solver, scene, observe=None, report=print):
                 raise err
             dt /= 2.0
             continue
-        previous = (t, saved)
+        previous = (t, saved) if steps else None  # the start need not be a solution
         t = t_new
         obs = observe(values) if observe else {}
         steps.append(LoadStep(len(steps) + 1, t, {k: np.asarray(v).tolist() for k, v in values.items()},

@@ -1,0 +1,57 @@
+"""The fem-ribbon command: outputs, failure reporting, bad scenes."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+PY = sys.executable
+ELASTICA = str(ROOT / "demos" / "elastica" / "elastica.toml")
+
+
+def cli(*args, **kw):
+    return subprocess.run([PY, "-m", "fem_ribbon", *args], capture_output=True, text=True,
+                          cwd=ROOT, timeout=600, **kw)
+
+
+def test_run_writes_summary_xdmf_and_picture(tmp_path):
+    out = tmp_path / "el"
+    r = cli("run", ELASTICA, "--out", str(out), "--set", "mesh.elements=16", "--set", "load.steps=6")
+    assert r.returncode == 0, r.stdout + r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("converged", "model", "energy", "energy_normalized", "newton_iterations",
+                "load_steps", "wall_time_s", "n_elements", "degree", "dofs", "scene", "observables"):
+        assert key in s, key
+    assert s["converged"] and s["load_steps"] == 6 and set(s["wall_time_s"]) >= {"jit", "solve"}
+    assert s["scene"]["mesh"]["elements"] == 16 and s["scene"]["ribbon"]["poisson_ratio"] == 0.0
+    assert "P_over_PE_exact" in s["observables"][-1]
+    assert (out / "ribbon.xdmf").exists() and (out / "ribbon.h5").exists()
+    png = (out / "ribbon.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10000
+    assert "summary" in r.stdout and "step" in r.stdout
+
+
+def test_failed_solve_reports_reason_and_keeps_converged_steps(tmp_path):
+    out = tmp_path / "fail"
+    # one Newton iteration per step cannot converge the buckled path: the run must say why
+    r = cli("run", ELASTICA, "--out", str(out), "--set", "mesh.elements=16",
+            "--set", "load.max_retries=1", "-ribbon_snes_max_it", "2")
+    assert r.returncode == 1
+    assert "DIVERGED" in r.stdout and "residual" in r.stdout
+    s = json.loads((out / "summary.json").read_text())
+    assert s["converged"] is False and "failure" in s
+    assert s["failure"]["snes_reason"].startswith("DIVERGED")
+    assert "NaN" not in (out / "summary.json").read_text()
+
+
+def test_bad_scene_exits_2_naming_the_key(tmp_path):
+    r = cli("run", ELASTICA, "--out", str(tmp_path), "--set", "ribbon.width=-1")
+    assert r.returncode == 2 and "ribbon.width" in r.stderr
+    assert not (tmp_path / "summary.json").exists()
+
+
+def test_check_prints_resolved_scene():
+    r = cli("check", ELASTICA)
+    assert r.returncode == 0 and json.loads(r.stdout)["model"] == "wunderlich"

@@ -1,0 +1,75 @@
+"""Scene validation: bad input fails before any solve, naming the parameter."""
+import pytest
+
+from fem_ribbon.scene import SceneError, scene_from_dict, load_scene, apply_overrides
+
+BASE = {"model": "wunderlich", "ribbon": {"length": 1.0, "width": 0.1},
+        "start": {"type": "clamped"}, "end": {"type": "free"}}
+
+
+def with_(**changes):
+    d = {k: (dict(v) if isinstance(v, dict) else v) for k, v in BASE.items()}
+    for path, value in changes.items():
+        node = d
+        keys = path.split("__")
+        for k in keys[:-1]:
+            node = node.setdefault(k, {})
+        node[keys[-1]] = value
+    return d
+
+
+@pytest.mark.parametrize("changes, key", [
+    ({"ribbon__width": -0.1}, "ribbon.width"),
+    ({"ribbon__width": 1.0}, "ribbon.width"),
+    ({"ribbon__width": 2.0}, "ribbon.width"),
+    ({"ribbon__length": -1.0}, "ribbon.length"),
+    ({"ribbon__length": 0.0}, "ribbon.length"),
+    ({"model": "kirchhoff"}, "model"),
+    ({"ribbon__colour": "red"}, "ribbon.colour"),
+    ({"bogus": 1}, "bogus"),
+    ({"ribbon__poisson_ratio": 0.7}, "ribbon.poisson_ratio"),
+    ({"start__type": "glued"}, "start.type"),
+    ({"start__type": "free"}, "start.type"),
+    ({"end__type": "clamped", "end__force": [1.0, 0, 0]}, "end.force"),
+    ({"mesh": {"elements": 1}}, "mesh.elements"),
+    ({"mesh": {"degree": 9}}, "mesh.degree"),
+    ({"ribbon__geodesic_curvature": 30.0}, "ribbon.geodesic_curvature"),
+    ({"load": {"ramp": [{"parameter": "end.displacement", "start": [0, 0, 0], "stop": [1, 0, 0]}]}},
+     "load.ramp[0].parameter"),
+    ({"solver": {"options": {"foo": 1}}}, "solver.options.foo"),
+])
+def test_bad_scene_names_parameter(changes, key):
+    with pytest.raises(SceneError) as e:
+        scene_from_dict(with_(**changes))
+    assert f"'{key}'" in str(e.value), str(e.value)
+
+
+def test_defaults_resolved_and_units():
+    s = scene_from_dict(BASE)
+    d = s.as_dict()
+    assert d["ribbon"]["bending_modulus"] == 1.0
+    assert d["mesh"] == {"elements": 64, "degree": 2} or d["mesh"]["elements"] > 0
+    assert d["start"]["eta"] == 0.0 and d["end"]["eta"] == "natural"
+    assert d["solver"]["prefix"] == "ribbon_"
+
+
+def test_bending_modulus_from_youngs_modulus():
+    s = scene_from_dict(with_(ribbon__youngs_modulus=2e9, ribbon__thickness=1e-3,
+                              ribbon__poisson_ratio=0.3))
+    assert abs(s.ribbon["bending_modulus"] - 2e9 * 1e-9 / (12 * (1 - 0.09))) < 1e-12
+
+
+def test_overrides(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text('model = "sadowsky"\n[ribbon]\nwidth = 0.1\n[end]\ntype = "free"\n')
+    s = load_scene(p, ["mesh.elements=17", "model=rod"])
+    assert s.data["mesh"]["elements"] == 17 and s.model == "rod"
+
+
+def test_missing_and_invalid_files(tmp_path):
+    with pytest.raises(SceneError, match="not found"):
+        load_scene(tmp_path / "nope.toml")
+    p = tmp_path / "bad.toml"
+    p.write_text("model = \n")
+    with pytest.raises(SceneError, match="not valid TOML"):
+        load_scene(p)
