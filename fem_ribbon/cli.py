@@ -47,7 +47,7 @@ def _parser():
     c = sub.add_parser("check", help="validate a scene and print it with every default resolved")
     c.add_argument("scene")
     c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    d = sub.add_parser("demo", help="the flagship demo: a twisted Wunderlich strip")
+    d = sub.add_parser("demo", help="the flagship demo: a helical Wunderlich ribbon (embedded scene)")
     d.add_argument("--out", default="fem_ribbon_demo", help="output directory")
     d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     return p
@@ -61,7 +61,7 @@ def main(argv=None):
     from .scene import SceneError, load_scene
     try:
         if args.command == "demo":
-            path = resources.files("fem_ribbon").joinpath("scenes/twisted_strip.toml")
+            path = resources.files("fem_ribbon").joinpath("scenes/helical_ribbon.toml")
             with resources.as_file(path) as p:
                 scene = load_scene(p, args.set)
         else:

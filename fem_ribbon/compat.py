@@ -99,11 +99,11 @@ def eval_at_points(function, points):
         if cells:
             values[i] = function.eval(points[i], np.array([cells[0]], dtype=np.int32))
             found[i] = 1
-    owner = np.where(found == 1, comm.rank, comm.size)
-    owner = comm.allreduce(owner, op=MPI.MIN)
+    owner = np.where(found == 1, comm.rank, comm.size).astype(np.int32)
+    comm.Allreduce(MPI.IN_PLACE, owner, op=MPI.MIN)
     mine = owner == comm.rank
     values[~mine] = 0.0
-    values = comm.allreduce(values, op=MPI.SUM)
+    comm.Allreduce(MPI.IN_PLACE, values, op=MPI.SUM)
     if np.any(owner == comm.size):
         raise ValueError("eval_at_points: a point lies outside the mesh")
     return values

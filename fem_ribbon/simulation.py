@@ -90,8 +90,12 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     if out:
         fields.update()
         if scene.data["output"]["picture"] and steps:
-            files["picture"] = str(out / "ribbon.png")
-            picture(sim, files["picture"])
+            try:
+                picture(sim, out / "ribbon.png")
+                files["picture"] = str(out / "ribbon.png")
+            except (RuntimeError, ValueError) as err:  # a picture never costs the results
+                summary["picture_error"] = str(err)
+                say(f"fem_ribbon: no picture: {err}")
         files["summary"] = str(out / "summary.json")
         summary["files"] = files
         if comm.rank == 0:

@@ -60,6 +60,7 @@ class NonlinearSolver:
         self._domain_expr = None
         if formulation.is_ribbon and formulation.scene.model == "wunderlich":
             pts, _ = basix.make_quadrature(basix.CellType.interval, formulation.quadrature_degree)
+            pts = np.concatenate([pts, [[0.0], [1.0]]])  # the nodes too: outputs live there
             self._domain_expr = fem.Expression(formulation.striction_margin(), pts)
         self.jit_time = time.perf_counter() - t0
         self.b = compat.create_vector(self.F_form)
