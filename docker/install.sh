@@ -24,6 +24,10 @@ fi
 if [ ! -x "$venv/bin/python" ]; then
   /usr/bin/python3 -m venv --system-site-packages "$venv"
 fi
+# use the system trust store (Debian's ca-certificates, plus any local CA it holds) for pip
+if [ -z "${PIP_CERT:-}" ] && [ -f /etc/ssl/certs/ca-certificates.crt ]; then
+  export PIP_CERT=/etc/ssl/certs/ca-certificates.crt
+fi
 # pin numpy to Debian's build, or pip pulls numpy 2 and petsc4py stops importing
 constraints="$(mktemp)"
 /usr/bin/python3 -c "import numpy; print('numpy==' + numpy.__version__)" > "$constraints"

@@ -21,9 +21,11 @@ __all__ = [
 # t = u/2 converges like 0.25**n there, so 40 terms reach round-off.
 _SERIES_SWITCH = 1.0
 _SERIES_TERMS = 40
-# s = artanh(u/2) is capped where a -> 0 at an inflection with p != 0 (the
-# fan point u -> +-2); at s = 30 the cap acts only where |a| < ~1e-11.
-_S_MAX = 30.0
+# s = artanh(u/2) -> infinity where a -> 0 at an inflection with p != 0 (the
+# fan point, u -> +-2). Work with s, never with u, and cap it at 300
+# (sinh(600) is finite): the cap then acts only where |a| < 1e-120, so the
+# right-hand side stays smooth on every resolvable scale.
+_S_MAX = 300.0
 _S_SERIES = 0.5
 _NEWTON_ITER = 40
 
