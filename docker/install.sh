@@ -11,6 +11,10 @@ sudo_cmd=""
 packages=(python3-dolfinx python3-dolfinx-mpc python3-slepc4py python3-scipy python3-matplotlib
           python3-venv python3-pip gcc libc6-dev openmpi-bin git ca-certificates
           libgl1 libxrender1 libgomp1)
+# keep the trust store as it is before apt: installing ca-certificates regenerates the bundle
+# and would drop a local CA that this machine's network relies on
+trust="$(mktemp)"
+[ -f /etc/ssl/certs/ca-certificates.crt ] && cp /etc/ssl/certs/ca-certificates.crt "$trust"
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -25,12 +29,13 @@ if [ ! -x "$venv/bin/python" ]; then
   /usr/bin/python3 -m venv --system-site-packages "$venv"
 fi
 # use the system trust store (Debian's ca-certificates, plus any local CA it holds) for pip
-if [ -z "${PIP_CERT:-}" ] && [ -f /etc/ssl/certs/ca-certificates.crt ]; then
-  export PIP_CERT=/etc/ssl/certs/ca-certificates.crt
+if [ -z "${PIP_CERT:-}" ]; then
+  if [ -s "$trust" ]; then cat /etc/ssl/certs/ca-certificates.crt >> "$trust"; export PIP_CERT="$trust"
+  elif [ -f /etc/ssl/certs/ca-certificates.crt ]; then export PIP_CERT=/etc/ssl/certs/ca-certificates.crt; fi
 fi
 # pin numpy to Debian's build, or pip pulls numpy 2 and petsc4py stops importing
 constraints="$(mktemp)"
 /usr/bin/python3 -c "import numpy; print('numpy==' + numpy.__version__)" > "$constraints"
 "$venv/bin/pip" install -q --disable-pip-version-check -c "$constraints" -e "$here[test]"
-rm -f "$constraints"
+rm -f "$constraints" "$trust"
 "$venv/bin/python" -c "import dolfinx, pyvista, fem_ribbon; print('install.sh: dolfinx', dolfinx.__version__, '| pyvista', pyvista.__version__, '| fem_ribbon', fem_ribbon.__version__)"

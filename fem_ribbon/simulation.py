@@ -48,9 +48,10 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     (initial or Formulation.set_reference_state)(fm)
     solver = NonlinearSolver(fm, scene.data["solver"]["prefix"], scene.data["solver"]["options"],
                              petsc_options)
-    sampler = Sampler(fm)
+    t_jit = time.perf_counter()
+    sampler = Sampler(fm)  # these compile the energy form and the output expressions
     fields = OutputFields(fm)
-    jit = solver.jit_time + _elapsed_jit(fields)
+    jit = solver.jit_time + (time.perf_counter() - t_jit)
     dofs = fm.W.dofmap.index_map.size_global * fm.W.dofmap.index_map_bs
     say(f"fem_ribbon: model {scene.model}, {scene.data['mesh']['elements']} elements of degree "
         f"{fm.degree}, {dofs} dofs, {len(scene.ramps)} ramped parameter(s) in "
@@ -110,10 +111,6 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         failure.simulation = sim
         raise failure
     return sim
-
-
-def _elapsed_jit(fields):
-    return 0.0  # the output expressions compile with the forms above; timed there
 
 
 def _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start):

@@ -28,7 +28,8 @@ def test_series_and_closed_form_agree_at_switch():
     r = g.SERIES_RADIUS
     A = np.array([2 * r * (1 - 1e-9), 2 * r * (1 + 1e-9)])  # |A W/2| on both sides, W = 1
     I = g.transverse_integral(A, -0.5, 0.5)
-    assert abs(I[0] - I[1]) < 1e-8 * 1e-0 + 100 * EPS
+    # the two sides differ by the slope times 2e-9 (~1e-10); a branch mismatch would be far larger
+    assert abs(I[0] - I[1]) < 1e-9
 
 
 def test_energy4_reduces_to_energy5():
