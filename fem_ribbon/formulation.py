@@ -278,7 +278,7 @@ class Formulation:
         for key, (g, field, S0, value) in self.bc_values.items():
             name = key.split(".")[0]
             X0, q0 = self.end_state(name, params)
-            v = {"x": X0, "q": q0}.get(field, value)
+            v = {"x": X0, "q": q0}.get(field, params.get(key, value))
             v = np.atleast_1d(np.asarray(v, dtype=float))
             g.interpolate(lambda x, v=v: np.tile(v[:, None], (1, x.shape[1])) if len(v) > 1
                           else np.full(x.shape[1], v[0]))

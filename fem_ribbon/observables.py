@@ -87,11 +87,6 @@ def observe(sampler, names, scene, solver=None):
             n = np.linalg.norm(chord)
             perp = rel - (np.dot(rel, chord) / n**2) * chord if n > 0 else rel
             out["midspan_deflection"] = float(np.linalg.norm(perp))
-        elif name == "max_abs_eta_prime_w" and fm.is_ribbon:
-            S = np.linspace(0.0, L, 8 * scene.data["mesh"]["elements"] + 1)
-            eta = sampler.at(S, names=("x", "q", "eta"))["eta"]
-            W = float(fm.c["ribbon.width"].value)
-            out["max_abs_eta_prime_w"] = float(np.max(np.abs(np.gradient(eta, S))) * W)
         elif name == "elastica":
             out.update(_elastica(sampler, ends, L))
     return out

@@ -19,7 +19,7 @@ __all__ = ["SceneError", "Scene", "End", "Ramp", "load_scene", "scene_from_dict"
 MODELS = ("sadowsky", "wunderlich", "rod")
 END_TYPES = ("clamped", "pinned", "free")
 OBSERVABLES = ("energy", "end_force", "end_moment", "end_position", "end_rotation",
-               "midspan_deflection", "max_abs_eta_prime_w", "elastica")
+               "midspan_deflection", "elastica")
 
 # Every key a scene may hold, with its default; None means "derived" or "not set".
 DEFAULTS = {
@@ -82,6 +82,7 @@ RAMPABLE = {
     "start.displacement": 3, "end.displacement": 3,
     "start.rotation_angle": 1, "end.rotation_angle": 1,
     "start.force": 3, "end.force": 3, "start.moment": 3, "end.moment": 3,
+    "start.eta": 1, "end.eta": 1,
     "ribbon.width": 1, "ribbon.natural_curvature": 3, "rod.natural_strains": 3,
 }
 
@@ -283,6 +284,8 @@ def _check_load(d):
                 _err(f"{key}.parameter", f"{p} needs a free end, '{end_name}' is {etype}")
             if kind in ("displacement", "rotation_angle") and etype == "free":
                 _err(f"{key}.parameter", f"{p} needs a clamped or pinned end, '{end_name}' is free")
+            if kind == "eta" and d[end_name]["eta"] == "natural":
+                _err(f"{key}.parameter", f"{p}: set {end_name}.eta to a value to ramp it")
             if kind == "rotation_angle" and etype == "pinned":
                 _err(f"{key}.parameter", f"{p}: a pinned end turns freely; clamp it to prescribe a rotation")
         if p == "ribbon.width":

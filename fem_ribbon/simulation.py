@@ -71,7 +71,10 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     def on_step(values):
         obs = observe(sampler, names, scene)
         if fm.is_ribbon:
-            obs["striction_margin"] = solver.striction_margin()
+            margin = solver.striction_margin()
+            obs["striction_margin"] = margin  # min(1 - V±/V_c), eq:logArgumentPositive1
+            if fm.kappa_g == 0.0 and np.isfinite(margin):
+                obs["max_abs_eta_prime_w"] = 2.0 * (1.0 - margin)  # 1 - |eta'| W/2 at the worst node
         if writer:
             writer.write(len(on_step.done) + 1.0)
         on_step.done.append(1)

@@ -180,18 +180,24 @@ def run_load_path(formulation, solver, scene, observe=None, report=print):
             formulation.u.x.array[:] = saved + (t_new - t) / (t - t_prev) * (saved - u_prev)
             if solver.striction_margin() <= 0.0:  # the prediction left the model's domain
                 formulation.u.x.array[:] = saved
+        violations = solver.domain_violations
         ok, its, res, reason = solver.solve()
+        striction = solver.domain_violations > violations
         if not ok:
             formulation.u.x.array[:] = saved
             retries += 1
             report(f"  step at t = {t_new:.4g} failed ({snes_reason_name(reason)}, "
-                   f"{its} iterations, residual {res:.3e}); retry {retries} with dt = {dt / 2:.3g}")
+                   f"{its} iterations, residual {res:.3e}"
+                   + (", striction line at an edge" if striction else "")
+                   + f"); retry {retries} with dt = {dt / 2:.3g}")
             if dt / 2.0 < dt_min or retries > load["max_retries"]:
                 formulation.set_boundary_values(ramp_values(scene, t))
                 err = SolveFailure(
                     f"load step {len(steps) + 1} (t = {t_new:.6g}) did not converge: SNES reason "
                     f"{snes_reason_name(reason)} ({reason}) after {its} iterations, residual "
-                    f"{res:.3e}; increments down to {dt:.3g} (of {dt_nominal:.3g}) also failed",
+                    f"{res:.3e}; increments down to {dt:.3g} (of {dt_nominal:.3g}) also failed"
+                    + ("; Newton steps were cut back where the striction line would reach an edge "
+                       "(|eta' W| -> 2)" if striction else ""),
                     reason=snes_reason_name(reason), step=len(steps) + 1, t=t_new, residual=res)
                 err.steps = steps
                 raise err

@@ -245,7 +245,7 @@ def _local(y, prm):
                 u=2 * np.tanh(s), s=s, e=e, eta=eta, p=p)
 
 
-def _rhs(S, y, prm):
+def _rhs(y, prm):
     """dy/dS for the Kirchhoff + Wunderlich system (no distributed loads)."""
     loc = _local(y, prm)
     eta, omega1, m3 = loc["eta"], loc["omega1"], loc["m3"]
@@ -374,6 +374,88 @@ def _fit_wrench(x, d1, d3, eta, a):
 
 
 # ----------------------------------------------------------------------------
+# Arc-length stretching about the inflection (fan) points
+# ----------------------------------------------------------------------------
+# Where omega1 changes sign with p != 0 the generators fan through an edge
+# point: u -> +-2 and omega1 ~ (S - S0)/ln|S - S0|. A polynomial collocation
+# residual there decays only like h/ln(h)^2 and drowns in round-off (~eps/h)
+# before reaching 1e-9. Solving in tau with S = S(tau), dS/dtau ~ (tau - S0)^2
+# at each inflection, makes the solution smooth in tau (y ~ xi^3/ln xi); the
+# knots must be mesh nodes because d2S/dtau2 jumps there.
+
+class _ArcMap:
+    """Monotone map S(tau) on [0, L], tau = S at the knots, dS/dtau = 0 at inner knots."""
+
+    def __init__(self, length, inflections=()):
+        inner = np.unique(np.asarray(inflections, dtype=float))
+        # knots closer than 1e-9 L to an end or to each other would be degenerate
+        inner = inner[(inner > 1e-9 * length) & (inner < (1 - 1e-9) * length)]
+        if inner.size:
+            inner = inner[np.concatenate([[True], np.diff(inner) > 1e-9 * length])]
+        self.knots = np.concatenate([[0.0], inner, [length]])
+        n_seg = self.knots.size - 1
+        # kind 0: identity, 1: flat at the right end, 2: flat at the left, 3: both
+        self.kinds = np.full(n_seg, 3)
+        self.kinds[0], self.kinds[-1] = 1, 2
+        if n_seg == 1:
+            self.kinds[0] = 0
+
+    @staticmethod
+    def _g(xi, kind):
+        """Segment shape g(xi) on [0, 1], g(0) = 0, g(1) = 1, and g'(xi)."""
+        if kind == 0:
+            return xi, np.ones_like(xi)
+        if kind == 1:
+            return xi + np.sin(np.pi * xi) / np.pi, 1 + np.cos(np.pi * xi)
+        if kind == 2:
+            return xi - np.sin(np.pi * xi) / np.pi, 1 - np.cos(np.pi * xi)
+        return xi - np.sin(2 * np.pi * xi) / (2 * np.pi), 1 - np.cos(2 * np.pi * xi)
+
+    def _segments(self, t):
+        """Segment index, start and length for points t (tau and S share the knots)."""
+        k = np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, self.knots.size - 2)
+        return k, self.knots[k], np.diff(self.knots)[k]
+
+    def _shape(self, k, xi):
+        """g and g' of the segments k at local coordinates xi."""
+        g, dg = np.empty_like(xi), np.empty_like(xi)
+        for kind in range(4):
+            m = self.kinds[k] == kind
+            g[m], dg[m] = self._g(xi[m], kind)
+        return g, dg
+
+    def S_of_tau(self, tau):
+        """S(tau) [length] and dS/dtau."""
+        tau = np.asarray(tau, dtype=float)
+        k, t0, dt = self._segments(tau)
+        g, dg = self._shape(k, (tau - t0) / dt)
+        return t0 + dt * g, dg
+
+    def tau_of_S(self, S):
+        """Inverse map by bisection (each g is increasing)."""
+        S = np.asarray(S, dtype=float)
+        k, t0, dt = self._segments(S)
+        target = (S - t0) / dt
+        lo, hi = np.zeros_like(S), np.ones_like(S)
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            below = self._shape(k, mid)[0] < target
+            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        return t0 + dt * 0.5 * (lo + hi)
+
+
+class _ArcLengthInterpolant:
+    """Collocation interpolant in tau, evaluated at arc-lengths S: state (15, n)."""
+
+    def __init__(self, tau_sol, arcmap):
+        self.tau_sol, self.arcmap = tau_sol, arcmap
+
+    def __call__(self, S):
+        """State at arc-lengths S [length]."""
+        return self.tau_sol(self.arcmap.tau_of_S(np.atleast_1d(S)))
+
+
+# ----------------------------------------------------------------------------
 # Solution object, energy and checks
 # ----------------------------------------------------------------------------
 
@@ -416,13 +498,15 @@ class ClampedStripSolution:
     bc_tol: float
     sol: object = dataclasses.field(repr=False, default=None)
     checks: dict = dataclasses.field(default_factory=dict)
+    _tau_sol: object = dataclasses.field(repr=False, default=None)
+    _arcmap: object = dataclasses.field(repr=False, default=None)
 
     def state(self, S):
         """Interpolated collocation state (15, n) at arc-lengths S [length]."""
         return self.sol(np.asarray(S, dtype=float))
 
     def fields(self, S):
-        """Dict of strains, stresses and directors at arc-lengths S (via the interpolant)."""
+        """Dict of strains, stresses and directors (3, n) at arc-lengths S."""
         return _local(self.state(S), self._params())
 
     def _params(self):
@@ -435,90 +519,90 @@ def _gauss_points(mesh, order):
     xi, wi = np.polynomial.legendre.leggauss(order)
     h = np.diff(mesh)
     mid = 0.5 * (mesh[1:] + mesh[:-1])
-    pts = (mid[:, None] + 0.5 * h[:, None] * xi[None, :]).ravel()
-    wts = (0.5 * h[:, None] * wi[None, :]).ravel()
-    return pts, wts
+    return (mid[:, None] + 0.5 * h[:, None] * xi).ravel(), (0.5 * h[:, None] * wi).ravel()
 
 
-def _energy(sol, prm, order=8, subdivide=2):
-    """E = int e dS [units of D] by Gauss quadrature of the collocation interpolant."""
-    # subdividing the mesh also samples the log-singular fan points well
-    mesh = sol.x
+def _energy(tau_sol, arcmap, prm, order=8, subdivide=2):
+    """E = int e dS = int e dS/dtau dtau [units of D], Gauss quadrature of the interpolant."""
+    mesh = tau_sol.x
     frac = np.arange(subdivide) / subdivide
-    fine = np.append((mesh[:-1, None] + np.diff(mesh)[:, None] * frac[None, :]).ravel(), mesh[-1])
+    fine = np.append((mesh[:-1, None] + np.diff(mesh)[:, None] * frac).ravel(), mesh[-1])
     pts, wts = _gauss_points(fine, order)
-    return float(np.sum(_local(sol.sol(pts), prm)["e"] * wts))
+    return float(np.sum(_local(tau_sol.sol(pts), prm)["e"] * arcmap.S_of_tau(pts)[1] * wts))
 
 
-def _inflections(sol, prm):
-    """Arc-lengths where omega1 (i.e. a = de/domega1) changes sign, and p there."""
-    S = sol.x
-    a = _local(sol.y, prm)["a"]
-    idx = np.where(np.sign(a[1:]) * np.sign(a[:-1]) < 0)[0]
-    roots = []
-    for i in idx:
-        lo, hi = S[i], S[i + 1]
-        # bisection on the interpolated a: omega1 = 0 exactly where a = 0
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            am = _local(sol.sol(np.array([lo, mid])), prm)["a"]
-            lo, hi = (lo, mid) if am[0] * am[1] <= 0 else (mid, hi)
-        roots.append(0.5 * (lo + hi))
-    roots = np.array(roots)
-    p = sol.sol(roots)[_P] if roots.size else np.array([])
-    return roots, p
+def _sign_changes(tau_sol, prm):
+    """tau where a = de/domega1 (hence omega1) changes sign, by bisection on the interpolant."""
+    a = _local(tau_sol.y, prm)["a"]
+    idx = np.where(a[1:] * a[:-1] < 0)[0]
+    lo, hi = tau_sol.x[idx], tau_sol.x[idx + 1]
+    a_lo = a[idx]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        a_mid = _local(tau_sol.sol(mid), prm)["a"] if mid.size else mid
+        left = a_lo * a_mid <= 0
+        lo, hi = np.where(left, lo, mid), np.where(left, mid, hi)
+        a_lo = np.where(left, a_lo, a_mid)
+    return 0.5 * (lo + hi)
 
 
 def check_solution(result, n_check=20001):
-    """Residuals of constraints, kinematics, |q| = 1 and end wrench balance (dict of floats)."""
-    prm = result._params()
-    S = np.linspace(0.0, prm.length, n_check)
-    y = result.sol(S)
-    dy = result.sol(S, 1)
+    """Residuals of constraints, kinematics, eta equation, |q| = 1, end wrench balance (floats)."""
+    prm, arcmap, tau_sol = result._params(), result._arcmap, result._tau_sol
+    tau = np.linspace(0.0, prm.length, n_check)
+    y, dy = tau_sol(tau), tau_sol(tau, 1)
+    w = arcmap.S_of_tau(tau)[1]
     loc = _local(y, prm)
+    rhs = w * _rhs(y, prm)
     q = y[_Q]
-    # material Darboux vector of the interpolated frame: 2 conj(q) q'
+    # w times the material Darboux vector of the interpolated frame: 2 conj(q) dq/dtau
     qc = q * np.array([1, -1, -1, -1])[:, None]
     wb = 2 * _qmul(qc, dy[_Q]) / np.sum(q ** 2, axis=0)
-    omega1, omega2, omega3 = wb[2], wb[3], wb[1]
-    scale = np.max(np.abs(omega1))
-    M0, ML = result.M[0], result.M[-1]
-    x0, xL = result.x[0], result.x[-1]
-    rhs = _rhs(S, y, prm)
+    w_omega1, w_omega2, w_omega3 = wb[2], wb[3], wb[1]
+    scale = np.max(np.abs(w_omega1))
+
+    def rel(res, ref):
+        """Max residual relative to the size of the term it balances."""
+        return float(np.max(np.abs(res)) / max(np.max(np.abs(ref)), 1e-300))
+
+    ya, yb = tau_sol(np.array([0.0]))[:, 0], tau_sol(np.array([prm.length]))[:, 0]
     return {
-        "max_abs_omega2": float(np.max(np.abs(omega2)) / scale),
-        "max_developability": float(np.max(np.abs(omega3 - y[_ETA] * omega1)) / scale),
-        "max_tangent_error": float(np.max(np.abs(dy[_X] - loc["d3"]))),
-        "max_abs_q_norm_minus_1": float(np.max(np.abs(np.sqrt(np.sum(q ** 2, axis=0)) - 1))),
-        "force_variation": float(np.max(np.abs(y[_R] - result.R[:, None]))),
-        "moment_balance": float(np.max(np.abs(ML - M0 + np.cross(xL - x0, result.R)))),
-        "max_eta_equation_residual": float(np.max(np.abs(dy[_P] - rhs[_P]))),
-        "max_moment_equation_residual": float(np.max(np.abs(dy[_M] - rhs[_M]))),
-        "bc_residual": float(np.max(np.abs(_bc(result.sol(np.array([0.0]))[:, 0],
-                                               result.sol(np.array([prm.length]))[:, 0], prm)))),
+        "omega2_over_max_omega1": float(np.max(np.abs(w_omega2)) / scale),
+        "developability_omega3_minus_eta_omega1": float(np.max(np.abs(w_omega3 - y[_ETA] * w_omega1)) / scale),
+        "omega1_frame_vs_constitutive": float(np.max(np.abs(w_omega1 - w * loc["omega1"])) / scale),
+        "tangent_x_prime_minus_d3": rel(dy[_X] - w * loc["d3"], w * loc["d3"]),
+        "q_norm_minus_1": float(np.max(np.abs(np.sqrt(np.sum(q ** 2, axis=0)) - 1))),
+        "force_constancy": rel(y[_R] - result.R[:, None], result.R),
+        "moment_balance_M(L)-M(0)+(x(L)-x(0))xR": rel(
+            result.M[-1] - result.M[0] + np.cross(result.x[-1] - result.x[0], result.R), result.M),
+        "eta_equation": rel(dy[_P] - rhs[_P], rhs[_P]),
+        "moment_equation": rel(dy[_M] - rhs[_M], rhs[_M]),
+        "boundary_conditions": float(np.max(np.abs(_bc(ya, yb, prm)))),
     }
 
 
-def _package(sol, prm, tol, bc_tol, runtime):
-    """Build a ClampedStripSolution from a converged solve_bvp result."""
-    loc = _local(sol.y, prm)
-    roots, p_roots = _inflections(sol, prm)
-    dense = _local(sol.sol(np.linspace(0.0, prm.length, 20001)), prm)
-    M = sol.y[_M].T
+def _package(tau_sol, arcmap, prm, tol, bc_tol, runtime):
+    """Build a ClampedStripSolution from a converged solve_bvp result in tau."""
+    S, _ = arcmap.S_of_tau(tau_sol.x)
+    loc = _local(tau_sol.y, prm)
+    dense = _local(tau_sol.sol(np.linspace(0.0, prm.length, 20001)), prm)
+    roots = _sign_changes(tau_sol, prm)
     eta = loc["eta"]
     result = ClampedStripSolution(
-        S=sol.x.copy(), x=sol.y[_X].T.copy(), d1=loc["d1"].T, d2=loc["d2"].T, d3=loc["d3"].T,
+        S=S, x=tau_sol.y[_X].T.copy(), d1=loc["d1"].T, d2=loc["d2"].T, d3=loc["d3"].T,
         eta=eta.copy(), omega1=loc["omega1"], omega3=eta * loc["omega1"], u=loc["u"],
-        R=sol.y[_R][:, 0].copy(), M=M.copy(), M1=loc["m1"], M2=loc["m2"], M3=loc["m3"],
-        p=sol.y[_P].copy(), energy=_energy(sol, prm), status=int(sol.status), message=sol.message,
+        R=tau_sol.y[_R][:, 0].copy(), M=tau_sol.y[_M].T.copy(), M1=loc["m1"], M2=loc["m2"],
+        M3=loc["m3"], p=tau_sol.y[_P].copy(), energy=_energy(tau_sol, arcmap, prm),
+        status=int(tau_sol.status), message=tau_sol.message,
         max_abs_u=float(max(np.max(np.abs(loc["u"])), np.max(np.abs(dense["u"])))),
         min_abs_omega1=float(np.min(np.abs(loc["omega1"]))),
-        inflection_S=roots, p_at_inflections=p_roots, n_nodes=int(sol.x.size), niter=int(sol.niter),
-        max_rms_residual=float(np.max(sol.rms_residuals)), runtime=runtime,
+        inflection_S=arcmap.S_of_tau(roots)[0], p_at_inflections=tau_sol.sol(roots)[_P],
+        n_nodes=int(tau_sol.x.size), niter=int(tau_sol.niter),
+        max_rms_residual=float(np.max(tau_sol.rms_residuals)), runtime=runtime,
         length=prm.length, width=prm.width, D=prm.D, end_shortening=prm.end_shortening,
-        twist=prm.twist, tol=tol, bc_tol=bc_tol, sol=sol.sol)
-    values = np.concatenate([sol.y.ravel(), [result.energy]])
-    if not np.all(np.isfinite(values)):
+        twist=prm.twist, tol=tol, bc_tol=bc_tol,
+        sol=_ArcLengthInterpolant(tau_sol.sol, arcmap), _tau_sol=tau_sol.sol, _arcmap=arcmap)
+    if not np.all(np.isfinite(np.append(tau_sol.y.ravel(), result.energy))):
         raise RuntimeError("solve_bvp returned non-finite values")
     result.checks = check_solution(result)
     return result
@@ -528,162 +612,133 @@ def _package(sol, prm, tol, bc_tol, runtime):
 # Solving and continuation
 # ----------------------------------------------------------------------------
 
-def _solve(prm, S, Y, tol, bc_tol, max_nodes):
-    """One solve_bvp call; raise RuntimeError on failure."""
-    sol = solve_bvp(lambda s, y: _rhs(s, y, prm), lambda ya, yb: _bc(ya, yb, prm), S, Y,
-                    tol=tol, bc_tol=bc_tol, max_nodes=max_nodes)
+def _solve(prm, tau, Y, tol, bc_tol, max_nodes, arcmap):
+    """One solve_bvp call in tau (S = S(tau)); RuntimeError on failure."""
+    sol = solve_bvp(lambda t, y: arcmap.S_of_tau(t)[1] * _rhs(y, prm),
+                    lambda ya, yb: _bc(ya, yb, prm), tau, Y, tol=tol, bc_tol=bc_tol,
+                    max_nodes=max_nodes)
     if sol.status != 0 or not np.all(np.isfinite(sol.y)):
         raise RuntimeError(
             f"solve_bvp failed (status {sol.status}: {sol.message}) at end_shortening="
-            f"{prm.end_shortening}, twist={prm.twist}")
+            f"{prm.end_shortening}, twist={prm.twist}, tol={tol}, nodes={sol.x.size}")
     return sol
 
 
-def _resample(sol, prm, n_nodes):
-    """Previous solution on a fresh uniform mesh (solve_bvp never removes nodes)."""
-    S = np.linspace(0.0, prm.length, n_nodes)
-    return S, sol.sol(S)
+def _uniform(prm, n_nodes):
+    """Fresh uniform mesh: solve_bvp never removes nodes, so each solve starts anew."""
+    return np.linspace(0.0, prm.length, n_nodes)
 
 
 def _start_state(prm, initial, n_nodes):
-    """Initial mesh and state from `initial` (callable, (S, Y), dict of fields, solution)."""
-    S = np.linspace(0.0, prm.length, n_nodes)
+    """Initial mesh and state from `initial`: solution, callable S -> (15, n), dict or (S, Y)."""
+    S = _uniform(prm, n_nodes)
     if isinstance(initial, ClampedStripSolution):
         return S, initial.state(S)
     if callable(initial):
         return S, np.asarray(initial(S), dtype=float)
     if isinstance(initial, dict):
         f = dict(initial)
-        Y = state_from_fields(f.pop("S"), f.pop("x"), f.pop("d1"), f.pop("d2"), f.pop("d3"),
-                              f.pop("eta"), prm.width, prm.D, R=f.pop("R", None), M=f.pop("M", None))
-        Si = np.asarray(initial["S"], dtype=float)
-        return Si, Y
+        Y = state_from_fields(f["S"], f["x"], f["d1"], f["d2"], f["d3"], f["eta"], prm.width,
+                              prm.D, R=f.get("R"), M=f.get("M"))
+        return np.asarray(f["S"], dtype=float), Y
     Si, Y = initial
     return np.asarray(Si, dtype=float), np.asarray(Y, dtype=float)
 
 
-def _continue_twist(prm, S, Y, steps, tol, n_nodes, max_nodes, log):
-    """Ramp the end twist from 0 to prm.twist, halving a step whenever it fails."""
-    done, target = 0.0, prm.twist
-    step = target / steps
-    sol = None
-    while abs(done - target) > 1e-14 * (1 + abs(target)):
-        trial = done + step if abs(step) < abs(target - done) else target
-        try:
-            sol = _solve(dataclasses.replace(prm, twist=trial), S, Y, tol, tol, max_nodes)
-        except RuntimeError:
-            step *= 0.5
-            if abs(step) < abs(target) * 1e-3:
-                raise
-            continue
-        log(f"  twist {trial:.6f}: {sol.x.size} nodes, {sol.niter} iterations")
-        done = trial
-        S, Y = _resample(sol, dataclasses.replace(prm, twist=done), n_nodes)
-    return S, Y
-
-
 def _planar_start(prm, tol, n_nodes, max_nodes, log):
     """Planar clamped elastica (twist 0, eta = 0) at the target shortening."""
-    S = np.linspace(0.0, prm.length, n_nodes)
     planar = dataclasses.replace(prm, twist=0.0)
-    # ramp the shortening if the one-mode guess is too far from the elastica
+    identity = _ArcMap(prm.length)
+    # ramp the shortening only if the one-mode guess is too far from the elastica
     for n_ramp in (1, 4, 16):
         try:
+            S = _uniform(prm, n_nodes)
             Y = _elastica_guess(dataclasses.replace(planar, end_shortening=prm.end_shortening / n_ramp), S)
             for k in range(1, n_ramp + 1):
                 stage = dataclasses.replace(planar, end_shortening=prm.end_shortening * k / n_ramp)
-                sol = _solve(stage, S, Y, tol, tol, max_nodes)
-                S, Y = _resample(sol, stage, n_nodes)
-            log(f"  planar elastica: R = {Y[_R][:, 0]}")
-            return S, Y
-        except RuntimeError:
-            S = np.linspace(0.0, prm.length, n_nodes)
+                sol = _solve(stage, S, Y, tol, tol, max_nodes, identity)
+                S = _uniform(prm, n_nodes)
+                Y = sol.sol(S)
+            log(f"  planar elastica: R = {sol.y[_R][:, 0]}")
+            return sol
+        except RuntimeError as err:
+            log(f"  planar start with {n_ramp} shortening steps failed: {err}")
     raise RuntimeError("could not compute the planar elastica start")
+
+
+def _continue_twist(prm, sol, steps, tol, n_nodes, max_nodes, log):
+    """Ramp the end twist from 0 to prm.twist, halving a step whenever it fails."""
+    done, target = 0.0, prm.twist
+    step = target / max(steps, 1)
+    identity = _ArcMap(prm.length)
+    while abs(target - done) > 1e-14 * (1 + abs(target)):
+        trial = done + step if abs(step) < abs(target - done) else target
+        S = _uniform(prm, n_nodes)
+        try:
+            new = _solve(dataclasses.replace(prm, twist=trial), S, sol.sol(S), tol, tol,
+                         max_nodes, identity)
+        except RuntimeError as err:
+            step *= 0.5
+            log(f"  twist {trial:.6f} failed, halving the step: {err}")
+            if abs(step) < 1e-3 * abs(target):
+                raise
+            continue
+        log(f"  twist {trial:.6f}: {new.x.size} nodes, {new.niter} iterations")
+        done, sol = trial, new
+    return sol
 
 
 def solve_clamped_strip(length, width, D, end_shortening, twist, n_nodes=401, tol=1e-10,
                         initial=None, continuation_steps=8, bc_tol=None, continuation_tol=1e-6,
-                        max_nodes=400000, verbose=False):
-    """Clamped-clamped Wunderlich ribbon: x(L) = (L - end_shortening) e_x, end turned by twist [rad]."""
+                        max_nodes=300000, stretch=True, verbose=False):
+    """Clamped-clamped Wunderlich ribbon, x(L) = (L - end_shortening) e_x, end turned by twist [rad]."""
     t0 = time.perf_counter()
     log = print if verbose else (lambda *args: None)
     prm = _Params(float(length), float(width), float(D), float(end_shortening), float(twist))
     bc_tol = tol if bc_tol is None else bc_tol
+    identity = _ArcMap(prm.length)
     if initial is None:
-        S, Y = _planar_start(prm, continuation_tol, n_nodes, max_nodes, log)
-        S, Y = _continue_twist(prm, S, Y, continuation_steps, continuation_tol, n_nodes, max_nodes, log)
+        sol = _planar_start(prm, continuation_tol, n_nodes, max_nodes, log)
+        sol = _continue_twist(prm, sol, continuation_steps, continuation_tol, n_nodes, max_nodes, log)
     else:
         S, Y = _start_state(prm, initial, n_nodes)
-        sol = _solve(prm, S, Y, continuation_tol, continuation_tol, max_nodes)
-        S, Y = _resample(sol, prm, n_nodes)
-    sol = _solve(prm, S, Y, tol, bc_tol, max_nodes)
-    log(f"  final: {sol.x.size} nodes, {sol.niter} iterations, max rms residual "
-        f"{np.max(sol.rms_residuals):.2e}")
-    return _package(sol, prm, tol, bc_tol, time.perf_counter() - t0)
+        sol = _solve(prm, S, Y, continuation_tol, continuation_tol, max_nodes, identity)
+    # final solve in the stretched variable, knots at the inflections found so far
+    arcmap = _ArcMap(prm.length, _sign_changes(sol, prm) if stretch else ())
+    log(f"  inflection knots: {arcmap.knots[1:-1]}")
+    tau = np.union1d(_uniform(prm, n_nodes), arcmap.knots)
+    final = _solve(prm, tau, sol.sol(arcmap.S_of_tau(tau)[0]), tol, bc_tol, max_nodes, arcmap)
+    log(f"  final: {final.x.size} nodes, {final.niter} iterations, max rms residual "
+        f"{np.max(final.rms_residuals):.2e}")
+    return _package(final, arcmap, prm, tol, bc_tol, time.perf_counter() - t0)
 
 
 # ----------------------------------------------------------------------------
-# Arc-length stretching about the inflection (fan) points
+# Reference cases
 # ----------------------------------------------------------------------------
-# Where omega1 changes sign with p != 0 the generators fan through an edge
-# point: u -> +-2 and omega1 ~ (S - S0)/ln|S - S0|. A polynomial collocation
-# residual there decays only like h/ln(h)^2 and drowns in round-off before
-# reaching 1e-10. Solving in tau with S = S(tau), dS/dtau ~ (tau - S0)^2 at
-# each inflection, makes the solution smooth in tau (y ~ xi^3/ln xi).
 
-class _ArcMap:
-    """Monotone map S(tau) on [0, L] with knots at inflections and dS/dtau = 0 there."""
+def _report(name, res):
+    """Print the main results and solve_bvp statistics of one case."""
+    eta_q = res.fields(np.array([0.25, 0.5]) * res.length)["eta"]
+    print(f"{name}: L={res.length}, W={res.width}, D={res.D}, "
+          f"Delta={res.end_shortening}, twist={res.twist:.12g}")
+    print(f"  E            = {res.energy:.13f}")
+    print(f"  R            = {np.array2string(res.R, precision=10)}")
+    print(f"  M(0)         = {np.array2string(res.M[0], precision=10)}")
+    print(f"  M(L)         = {np.array2string(res.M[-1], precision=10)}")
+    print(f"  eta(L/4), eta(L/2) = {eta_q[0]:.10f}, {eta_q[1]:.10f}")
+    print(f"  max|u|       = {res.max_abs_u:.15f}  (u = eta' W)")
+    print(f"  min|omega1|  = {res.min_abs_omega1:.3e} at the nodes; omega1 = 0 at S = "
+          f"{np.array2string(res.inflection_S, precision=8)}")
+    print(f"  p there      = {np.array2string(res.p_at_inflections, precision=6)}"
+          "  (p != 0: generators fan through an edge point, u -> +-2)")
+    print(f"  solve_bvp    : status {res.status} ({res.message}), {res.n_nodes} nodes, "
+          f"{res.niter} iterations, max rms residual {res.max_rms_residual:.2e}, "
+          f"tol {res.tol:g}, bc_tol {res.bc_tol:g}, {res.runtime:.1f} s")
+    for key, value in res.checks.items():
+        print(f"  check {key:45s} {value:.2e}")
 
-    def __init__(self, length, inflections):
-        inner = np.sort(np.asarray(inflections, dtype=float))
-        self.knots = np.concatenate([[0.0], inner, [length]])
-        n_seg = self.knots.size - 1
-        # kind 0: no stretching, 1: flat at right end, 2: flat at left, 3: both ends
-        kinds = np.full(n_seg, 3)
-        kinds[0] = 1
-        kinds[-1] = 2
-        if n_seg == 1:
-            kinds[0] = 0
-        self.kinds = kinds
 
-    @staticmethod
-    def _g(xi, kind):
-        """Segment shape g(xi) on [0, 1] and its derivative."""
-        if kind == 0:
-            return xi, np.ones_like(xi)
-        if kind == 1:
-            return xi + np.sin(np.pi * xi) / np.pi, 1 + np.cos(np.pi * xi)
-        if kind == 2:
-            return xi - np.sin(np.pi * xi) / np.pi, 1 - np.cos(np.pi * xi)
-        return xi - np.sin(2 * np.pi * xi) / (2 * np.pi), 1 - np.cos(2 * np.pi * xi)
-
-    def _segments(self, t):
-        """Segment index, start and length for points t (tau or S share knots)."""
-        k = np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, self.knots.size - 2)
-        return k, self.knots[k], np.diff(self.knots)[k]
-
-    def S_of_tau(self, tau):
-        """S(tau) and dS/dtau."""
-        tau = np.asarray(tau, dtype=float)
-        k, t0, dt = self._segments(tau)
-        S, w = np.empty_like(tau), np.empty_like(tau)
-        for kind in range(4):
-            m = self.kinds[k] == kind
-            g, dg = self._g((tau[m] - t0[m]) / dt[m], kind)
-            S[m], w[m] = t0[m] + dt[m] * g, dg
-        return S, w
-
-    def tau_of_S(self, S):
-        """Inverse map by bisection (g is increasing on every segment)."""
-        S = np.asarray(S, dtype=float)
-        k, t0, dt = self._segments(S)
-        target = (S - t0) / dt
-        lo, hi = np.zeros_like(S), np.ones_like(S)
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            g = np.empty_like(S)
-            for kind in range(4):
-                m = self.kinds[k] == kind
-                g[m] = self._g(mid[m], kind)[0]
-            lo, hi = np.where(g < target, mid, lo), np.where(g < target, hi, mid)
-        return t0 + dt * 0.5 * (lo + hi)
+if __name__ == "__main__":
+    for label, delta, turn in (("mild", 0.1, np.pi / 4), ("target", 0.3, np.pi / 2)):
+        _report(label, solve_clamped_strip(1.0, 0.1, 1.0, delta, turn))
