@@ -10,7 +10,7 @@ sudo_cmd=""
 
 packages=(python3-dolfinx python3-dolfinx-mpc python3-slepc4py python3-scipy python3-matplotlib
           python3-venv python3-pip gcc libc6-dev openmpi-bin git ca-certificates
-          libgl1 libxrender1 libgomp1)
+          libgl1 libegl1 libosmesa6 libxrender1 libxcursor1 libgomp1)
 # keep the trust store as it is before apt: installing ca-certificates regenerates the bundle
 # and would drop a local CA that this machine's network relies on
 trust="$(mktemp)"

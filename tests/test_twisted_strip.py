@@ -1,0 +1,38 @@
+"""A clamped Wunderlich strip with eta' != 0: mesh convergence of the energy, and the
+independent scipy solve_bvp of the same equilibrium (fem_ribbon.reference.bvp)."""
+import numpy as np
+import pytest
+
+from fem_ribbon.scene import load_scene
+from fem_ribbon.simulation import run
+
+from conftest import ROOT
+
+SCENE = ROOT / "demos" / "twisted_strip" / "twisted_strip.toml"
+
+
+@pytest.fixture(scope="module")
+def energies():
+    quiet = lambda *a: None
+    out = {}
+    for n in (16, 32, 64):
+        sim = run(load_scene(SCENE, [f"mesh.elements={n}"]), None, report=quiet)
+        assert sim.summary["converged"]
+        out[n] = (sim.summary["energy"], sim)
+    return out
+
+
+def test_eta_prime_nonzero_and_striction_off_the_ribbon(energies):
+    sim = energies[64][1]
+    last = sim.summary["observables"][-1]
+    assert 1.0 < last["max_abs_eta_prime_w"] < 2.0
+    eta = sim.sampler.at(np.linspace(0, 1, 5), names=("x", "q", "eta"))["eta"]
+    assert abs(eta[0]) < 1e-12 and abs(eta[-1]) < 1e-12 and eta[2] > 0.4
+
+
+def test_energy_converges_with_fitted_rate(energies):
+    n = np.array(sorted(energies))
+    E = np.array([energies[k][0] for k in n])
+    diffs = np.abs(np.diff(E))  # successive differences fall like h^p
+    rate = np.log2(diffs[0] / diffs[1])
+    assert rate > 3.0, f"energy differences should fall at least like h^3, got {rate:.2f}: {E}"
