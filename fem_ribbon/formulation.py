@@ -84,6 +84,12 @@ class Formulation:
         self.mesh = compat.interval_mesh_3d(comm, mesh_d["elements"], L)
         self.kappa_g = scene.ribbon["geodesic_curvature"] if self.is_ribbon else 0.0
         self.pinned = [n for n in ("start", "end") if scene.end(n).type == "pinned"]
+        closure = scene.data["closure"]
+        self.closed = closure["closed"]
+        self.half_turns = closure["half_turns"]
+        self.closure_sign = 1.0  # q(L) = ±q(0) h: the sign the starting state has
+        # Sadowsky's eta is algebraic: only Wunderlich's eta needs the seam condition
+        self.seam_eta = self.closed and self.is_ribbon and scene.model == "wunderlich"
         self._build_space(k)
         self._build_measures(k)
         self._build_constants()
@@ -103,6 +109,10 @@ class Formulation:
             fields += [("eta", ufl.FiniteElement("Lagrange", c, k)), ("lam", dg(2))]
         if self.pinned:
             fields += [("rho", cg(2, 1))]
+        if self.seam_eta:
+            # a global constant multiplier for eta(L) = ±eta(0): rho' = 0 is imposed by sigma
+            fields += [("rho_eta", ufl.FiniteElement("Lagrange", c, 1)),
+                       ("sigma_eta", ufl.FiniteElement("DG", c, 0))]
         self.names = [n for n, _ in fields]
         self.W = fem.FunctionSpace(self.mesh, ufl.MixedElement([e for _, e in fields]))
         self.u = fem.Function(self.W, name="state")
@@ -196,6 +206,11 @@ class Formulation:
         # the gauge acts at the Lagrange nodes only (GLL points): between nodes a CG_k q cannot
         # keep |q| = 1 under rotation, and penalising it there would lock the rotations
         lag = density * dx + gauge * self.dx_nodes
+        if self.seam_eta:
+            rho, sigma, eta = f["rho_eta"], f["sigma_eta"], f["eta"]
+            parity = (-1.0) ** self.half_turns  # eta changes sign with d1 for odd half-turns
+            lag += rho * eta * ds(END) - parity * rho * eta * ds(START)
+            lag += sigma * self._derivative(rho) * dx
         for name, tag in (("start", START), ("end", END)):
             lag -= ufl.dot(self.c[f"{name}.force"], x) * ds(tag)  # dead force potential
         if self.pinned:
@@ -236,9 +251,14 @@ class Formulation:
         for name in ("start", "end"):
             e = self.scene.end(name)
             S0 = 0.0 if name == "start" else self.length
-            if e.type == "free":
+            if e.type == "free" and not (self.closed and name == "end"):
                 continue
             self._add_bc(f"{name}.x", "x", S0)
+            if self.closed and name == "end":
+                # with the start clamped (the gauge), closure is the end clamped at the start's
+                # pose turned by half_turns * pi about d3: x(L) = x(0), q(L) = ±q(0) h
+                self._add_bc("end.q", "q", S0)
+                continue
             if e.type == "clamped":
                 self._add_bc(f"{name}.q", "q", S0)
             if self.is_ribbon and e.eta != "natural":
@@ -264,6 +284,11 @@ class Formulation:
 
     def end_state(self, name, params):
         """Prescribed (position, quaternion) of a supported end under ramp values `params`."""
+        if self.closed and name == "end":
+            X0, q0 = self.end_state("start", params)
+            k = self.half_turns
+            h = (np.cos(0.5 * np.pi * k),) + tuple(np.sin(0.5 * np.pi * k) * np.asarray(kin.E[2]))
+            return X0, self.closure_sign * np.asarray(kin.qmul(tuple(q0), h), float)
         e = self.scene.end(name)
         S0 = 0.0 if name == "start" else self.length
         disp = np.asarray(params.get(f"{name}.displacement", e.displacement), float)
@@ -275,6 +300,7 @@ class Formulation:
 
     def set_boundary_values(self, params):
         """Update Dirichlet values and load constants for ramp values `params`."""
+        self._params = dict(params)
         for key, (g, field, S0, value) in self.bc_values.items():
             name = key.split(".")[0]
             X0, q0 = self.end_state(name, params)
@@ -317,6 +343,11 @@ class Formulation:
             self._interp("eta", lambda p: np.full(p.shape[1], init["eta"]))
         self.u.x.scatter_forward()
         self.project_strains()
+        if self.closed:  # keep the quaternion sign the starting state has at S = L
+            self.closure_sign = 1.0
+            _, q_end = self.end_state("end", self._params)
+            self.closure_sign = 1.0 if np.dot(q_end, np.asarray(frame(L), float)) >= 0 else -1.0
+            self.set_boundary_values(self._params)
 
     def project_strains(self):
         """Set the strain unknowns to the strains of the current frame (interpolated)."""

@@ -48,6 +48,10 @@ DEFAULTS = {
         "ramp": [],            # [{parameter, start, stop}]
     },
     "mesh": {"elements": 64, "degree": 2},
+    "closure": {
+        "closed": False,   # close the centre-line: x(L) = x(0), frame(L) = frame(0) turned
+        "half_turns": 0,   # ... by half_turns half-turns about d3 (1: a Mobius band)
+    },
     "initial": {
         "shape": "reference",             # "reference" (planar, unstressed) or "helix"
         "helix_strains": [0.0, 0.0, 0.0], # helix: constant (omega1, omega2, omega3) [1/m]
@@ -199,7 +203,7 @@ def _vector(key, value, n=3, unit=False):
     return v
 
 
-def _resolve_end(name, given, model):
+def _resolve_end(name, given, model, closed=False):
     d = _merge(END_DEFAULTS, given, name)
     if "type" not in given and name == "start":
         d["type"] = START_DEFAULT_TYPE
@@ -215,6 +219,10 @@ def _resolve_end(name, given, model):
         _err(f"{name}.force", f"a {d['type']} end takes its reaction; loads go on a free end")
     if not supported and (any(given.get("displacement", [0])) or "rotation_angle" in given):
         _err(f"{name}.displacement", "a free end cannot have a prescribed displacement or rotation")
+    if closed and d["eta"] is not None and "eta" in given and given["eta"] != "natural":
+        _err(f"{name}.eta", "a closed ribbon has no end edge: eta is continuous across the seam")
+    if d["eta"] is None and closed:
+        d["eta"] = "natural"
     if d["eta"] is None:
         # a held end edge is straight, so it is a generatrix: eta = 0 (Wunderlich).  Sadowsky's
         # energy has no eta', so eta is algebraic there and takes no boundary condition.
@@ -295,7 +303,28 @@ def _check_load(d):
     load["ramp"] = ramps
 
 
+def _check_closure(d, ends_given):
+    c = d["closure"]
+    if not isinstance(c["closed"], bool):
+        _err("closure.closed", "must be true or false")
+    k = _number("closure.half_turns", c["half_turns"], 0, 20)
+    if k != int(k):
+        _err("closure.half_turns", f"must be a whole number, got {k:g}")
+    c["half_turns"] = int(k)
+    if not c["closed"]:
+        return
+    if d["start"]["type"] != "clamped":
+        _err("start.type", "a closed ribbon needs start.type = 'clamped': it fixes the rigid motion")
+    if d["end"]["type"] != "free" or ends_given["end"]:
+        _err("end.type", "a closed ribbon's end is set by the closure: leave the [end] table out")
+    for r in d["load"]["ramp"]:
+        if r["parameter"].startswith("end."):
+            _err("load.ramp", f"{r['parameter']}: a closed ribbon has no free end to load")
+
+
 def _check_supports(d):
+    if d["closure"]["closed"]:
+        return
     types = (d["start"]["type"], d["end"]["type"])
     if types == ("free", "free"):
         _err("start.type", "both ends free: the rigid motion is undetermined; clamp or pin one end")
@@ -359,8 +388,10 @@ def scene_from_dict(given, source="<dict>"):
     for name in ("start", "end"):
         if not isinstance(ends[name], dict):
             _err(name, "must be a table")
-        d[name] = _resolve_end(name, ends[name], d["model"])
+        closed = bool(d["closure"]["closed"]) if isinstance(d["closure"], dict) else False
+        d[name] = _resolve_end(name, ends[name], d["model"], closed)
     _check_ribbon(d)
+    _check_closure(d, ends)
     _check_supports(d)
     _check_load(d)
     _check_mesh(d)

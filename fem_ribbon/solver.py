@@ -24,7 +24,6 @@ DEFAULT_OPTIONS = {
     "snes_type": "newtonls",
     "snes_linesearch_type": "bt",
     "snes_rtol": 1e-12,
-    "snes_atol": 1e-11,
     "snes_stol": 0.0,
     "snes_max_it": 40,
     "ksp_type": "preonly",
@@ -82,6 +81,8 @@ class NonlinearSolver:
     def _set_options(self, prefix, scene_options, command_line):
         opts = PETSc.Options()
         merged = dict(DEFAULT_OPTIONS)
+        # absolute tolerance on the residual, relative to the force scale stiffness / L² [N]
+        merged["snes_atol"] = 1e-10 * self.fm.stiffness / self.fm.length**2
         merged.update(scene_options)
         for key, value in merged.items():
             opts[prefix + key] = value

@@ -387,6 +387,7 @@ class _ArcMap:
     """Monotone map S(tau) on [0, L], tau = S at the knots, dS/dtau = 0 at inner knots."""
 
     def __init__(self, length, inflections=()):
+        """Knots at 0, the inflection arc-lengths [length] and L."""
         inner = np.unique(np.asarray(inflections, dtype=float))
         # knots closer than 1e-9 L to an end or to each other would be degenerate
         inner = inner[(inner > 1e-9 * length) & (inner < (1 - 1e-9) * length)]
@@ -448,6 +449,7 @@ class _ArcLengthInterpolant:
     """Collocation interpolant in tau, evaluated at arc-lengths S: state (15, n)."""
 
     def __init__(self, tau_sol, arcmap):
+        """Wrap scipy's interpolant in tau and the map S(tau)."""
         self.tau_sol, self.arcmap = tau_sol, arcmap
 
     def __call__(self, S):
@@ -506,7 +508,7 @@ class ClampedStripSolution:
         return self.sol(np.asarray(S, dtype=float))
 
     def fields(self, S):
-        """Dict of strains, stresses and directors (3, n) at arc-lengths S."""
+        """Dict of strains, stresses (m1, m2, m3 = M.d_i), directors (3, n) at arc-lengths S."""
         return _local(self.state(S), self._params())
 
     def _params(self):
@@ -568,7 +570,8 @@ def check_solution(result, n_check=20001):
     ya, yb = tau_sol(np.array([0.0]))[:, 0], tau_sol(np.array([prm.length]))[:, 0]
     return {
         "omega2_over_max_omega1": float(np.max(np.abs(w_omega2)) / scale),
-        "developability_omega3_minus_eta_omega1": float(np.max(np.abs(w_omega3 - y[_ETA] * w_omega1)) / scale),
+        "developability_omega3_minus_eta_omega1":
+            float(np.max(np.abs(w_omega3 - y[_ETA] * w_omega1)) / scale),
         "omega1_frame_vs_constitutive": float(np.max(np.abs(w_omega1 - w * loc["omega1"])) / scale),
         "tangent_x_prime_minus_d3": rel(dy[_X] - w * loc["d3"], w * loc["d3"]),
         "q_norm_minus_1": float(np.max(np.abs(np.sqrt(np.sum(q ** 2, axis=0)) - 1))),
@@ -612,11 +615,30 @@ def _package(tau_sol, arcmap, prm, tol, bc_tol, runtime):
 # Solving and continuation
 # ----------------------------------------------------------------------------
 
+def _rhs_jacobian(y, prm):
+    """d(dy/dS)/dy, shape (15, 15, n), by central differences."""
+    # solve_bvp's default one-sided differences (error ~ sqrt(eps)) stall the
+    # Newton iteration below tol ~ 1e-9; central ones err by ~ eps^(2/3).
+    step = np.finfo(float).eps ** (1 / 3) * (1 + np.abs(y))
+    jac = np.empty((_NSTATE, _NSTATE, y.shape[1]))
+    for j in range(_NSTATE):
+        dy = np.zeros_like(y)
+        dy[j] = step[j]
+        jac[:, j] = (_rhs(y + dy, prm) - _rhs(y - dy, prm)) / (2 * step[j])
+    return jac
+
+
 def _solve(prm, tau, Y, tol, bc_tol, max_nodes, arcmap):
     """One solve_bvp call in tau (S = S(tau)); RuntimeError on failure."""
-    sol = solve_bvp(lambda t, y: arcmap.S_of_tau(t)[1] * _rhs(y, prm),
-                    lambda ya, yb: _bc(ya, yb, prm), tau, Y, tol=tol, bc_tol=bc_tol,
-                    max_nodes=max_nodes)
+    try:
+        sol = solve_bvp(lambda t, y: arcmap.S_of_tau(t)[1] * _rhs(y, prm),
+                        lambda ya, yb: _bc(ya, yb, prm), tau, Y, tol=tol, bc_tol=bc_tol,
+                        max_nodes=max_nodes,
+                        fun_jac=lambda t, y: arcmap.S_of_tau(t)[1] * _rhs_jacobian(y, prm))
+    except (MemoryError, SystemError) as err:
+        # SuperLU runs out of memory when the mesh keeps growing
+        raise RuntimeError(f"solve_bvp failed ({err!r}) at end_shortening={prm.end_shortening}, "
+                           f"twist={prm.twist}, tol={tol}") from err
     if sol.status != 0 or not np.all(np.isfinite(sol.y)):
         raise RuntimeError(
             f"solve_bvp failed (status {sol.status}: {sol.message}) at end_shortening="
@@ -690,7 +712,7 @@ def _continue_twist(prm, sol, steps, tol, n_nodes, max_nodes, log):
 
 def solve_clamped_strip(length, width, D, end_shortening, twist, n_nodes=401, tol=1e-10,
                         initial=None, continuation_steps=8, bc_tol=None, continuation_tol=1e-6,
-                        max_nodes=300000, stretch=True, verbose=False):
+                        max_nodes=150000, stretch=True, verbose=False):
     """Clamped-clamped Wunderlich ribbon, x(L) = (L - end_shortening) e_x, end turned by twist [rad]."""
     t0 = time.perf_counter()
     log = print if verbose else (lambda *args: None)

@@ -1,0 +1,108 @@
+"""Closed centre-lines: x(L) = x(0), frame(L) = frame(0) turned by k half-turns about d3."""
+import numpy as np
+import pytest
+
+from fem_ribbon import kinematics as kin
+from fem_ribbon.formulation import Formulation
+from fem_ribbon.scene import SceneError, scene_from_dict
+from fem_ribbon.simulation import run
+
+L = 1.0
+KAPPA = 2.0 * np.pi / L
+
+
+def ring_scene(model, half_turns=0, kappa_r=0.0, natural=(0.0, 0.0, 0.0), start=1.05, n=32,
+               degree=2):
+    return scene_from_dict({
+        "model": model,
+        "ribbon": {"length": L, "width": 0.05, "natural_curvature": [-kappa_r, 0.0, 0.0]},
+        "rod": {"bending_stiffness": [1.0, 1.0], "twisting_stiffness": 0.7,
+                "natural_strains": list(natural)},
+        "start": {"type": "clamped"},
+        "closure": {"closed": True, "half_turns": half_turns},
+        "mesh": {"elements": n, "degree": degree},
+        # a helix 5% off the circle: it does not close, Newton has to close it
+        "initial": {"shape": "helix", "helix_strains": [start * KAPPA, 0.0, 0.0]},
+        "output": {"observables": ["energy"]}})
+
+
+def closure_error(sim, half_turns):
+    """|x(L) − x(0)| and the distance of frame(L) from frame(0) turned by half_turns π about d3."""
+    v = sim.sampler.at([0.0, L])
+    d0 = [v[f"d{i}"][0] for i in (1, 2, 3)]
+    dL = [v[f"d{i}"][1] for i in (1, 2, 3)]
+    c, s = np.cos(np.pi * half_turns), np.sin(np.pi * half_turns)
+    expected = [c * d0[0] + s * d0[1], -s * d0[0] + c * d0[1], d0[2]]
+    return np.linalg.norm(v["x"][1] - v["x"][0]), max(np.linalg.norm(a - b) for a, b in zip(dL, expected))
+
+
+@pytest.mark.parametrize("model", ["wunderlich", "sadowsky"])
+def test_cylindrical_ribbon_ring_is_stress_free(model, quiet):
+    sim = run(ring_scene(model, kappa_r=KAPPA), None, report=quiet)
+    v = sim.sampler.at(np.linspace(0, L, 17))
+    assert np.max(np.abs(v["M"])) < 1e-9 and np.max(np.abs(v["R"])) < 1e-9
+    E_natural = -0.5 * 1.0 * 0.05 * KAPPA**2 * L  # eq:Energy8, D = 1, W = 0.05
+    assert abs(sim.summary["energy"] / E_natural - 1.0) < 1e-9
+    assert max(closure_error(sim, 0)) < 1e-10
+
+
+def test_naturally_curved_rod_ring_is_stress_free(quiet):
+    sim = run(ring_scene("rod", natural=(KAPPA, 0.0, 0.0)), None, report=quiet)
+    v = sim.sampler.at(np.linspace(0, L, 17))
+    assert np.max(np.abs(v["M"])) < 1e-9 and abs(sim.summary["energy"]) < 1e-12
+
+
+def test_straight_rod_closed_into_a_ring(quiet):
+    """Closing a straight rod gives the circle with M1 = B1 2π/L and E = 2π² B1 / L."""
+    sim = run(ring_scene("rod"), None, report=quiet)
+    v = sim.sampler.at(np.linspace(0, L, 17))
+    assert np.allclose(v["M"][:, 0], KAPPA, rtol=1e-9, atol=0)
+    assert abs(sim.summary["energy"] / (2 * np.pi**2) - 1) < 1e-9
+    assert max(closure_error(sim, 0)) < 1e-10
+
+
+def twisted_circle(tau):
+    """Initial state: a planar circle whose frame twists at rate tau about d3."""
+    def set_state(fm):
+        fm.set_reference_state()
+        def frame(S):
+            q_circle = kin.rotation_quaternion((0.0, 0.0, 1.0), KAPPA * S, np.cos, np.sin)
+            return kin.qmul(q_circle, kin.rotation_quaternion(kin.E[2], tau * S, np.cos, np.sin))
+        fm._interp("q", lambda p: np.array(frame(p[0])))
+        fm._interp("x", lambda p: np.array([np.sin(KAPPA * p[0]) / KAPPA,
+                                            (1 - np.cos(KAPPA * p[0])) / KAPPA, 0 * p[0]]))
+        fm.u.x.scatter_forward()
+        fm.project_strains()
+        fm.closure_sign = 1.0
+        _, q_end = fm.end_state("end", {})
+        fm.closure_sign = 1.0 if np.dot(q_end, np.asarray(frame(L), float)) >= 0 else -1.0
+        fm.set_boundary_values({})
+    return set_state
+
+
+@pytest.mark.parametrize("half_turns", [1, 2])
+def test_twisted_isotropic_rod_ring(half_turns, quiet):
+    """A circle with uniform twist k π / L is an equilibrium of an isotropic rod (Michell)."""
+    tau = half_turns * np.pi / L
+    E_exact = 0.5 * KAPPA**2 * L + 0.5 * 0.7 * tau**2 * L
+    n, errors = np.array([16, 32, 64]), []
+    for elements in n:
+        sim = run(ring_scene("rod", half_turns=half_turns, n=int(elements), degree=3), None,
+                  report=quiet, initial=twisted_circle(tau))
+        v = sim.sampler.at(np.linspace(0, L, 17))
+        errors.append(max(np.max(np.abs(v["omega"][:, 2] - tau)),
+                          np.max(np.abs(np.hypot(v["omega"][:, 0], v["omega"][:, 1]) - KAPPA))))
+        assert max(closure_error(sim, half_turns)) < 1e-12  # closure is exact (Dirichlet)
+    assert abs(sim.summary["energy"] / E_exact - 1) < 1e-10
+    rate = -np.polyfit(np.log(n), np.log(errors), 1)[0]
+    assert rate > 3.5, f"strain error should fall like h^4 for degree 3, got {rate:.2f}: {errors}"
+
+
+def test_closure_scene_errors():
+    base = {"model": "rod", "start": {"type": "clamped"}, "closure": {"closed": True}}
+    with pytest.raises(SceneError, match="'start.type'"):
+        scene_from_dict({**base, "start": {"type": "pinned"}})
+    with pytest.raises(SceneError, match="'end.type'"):
+        scene_from_dict({**base, "end": {"type": "free", "force": [1, 0, 0]}})
+    with pytest.raises(SceneError, match="'closure.half_turns'"):
+        scene_from_dict({**base, "closure": {"closed": True, "half_turns": 1.5}})
