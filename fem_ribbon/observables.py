@@ -7,7 +7,7 @@ import dolfinx.fem as fem
 
 from . import compat, exact, kinematics as kin
 
-__all__ = ["Sampler", "observe"]
+__all__ = ["Sampler", "observe", "linking"]
 
 
 class Sampler:
@@ -89,7 +89,20 @@ def observe(sampler, names, scene, solver=None):
             out["midspan_deflection"] = float(np.linalg.norm(perp))
         elif name == "elastica":
             out.update(_elastica(sampler, ends, L))
+        elif name == "linking":
+            out.update(linking(sampler, 16 * scene.data["mesh"]["elements"] + 1))
     return out
+
+
+def linking(sampler, n):
+    """Twist, writhe and linking number of the centre-line framed by d1 (Călugăreanu–White)."""
+    from .topology import twist, writhe
+    S = np.linspace(0.0, sampler.fm.length, n)
+    v = sampler.at(S, names=("x", "q"))
+    x = v["x"].copy()
+    x[-1] = x[0]  # closed to solver tolerance; make it exact for the Gauss integral
+    Tw, Wr = twist(v["d1"], x, S), writhe(x, S)
+    return {"twist": Tw, "writhe": Wr, "linking_number": Tw + Wr}
 
 
 def _elastica(sampler, ends, L):

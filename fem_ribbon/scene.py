@@ -19,7 +19,7 @@ __all__ = ["SceneError", "Scene", "End", "Ramp", "load_scene", "scene_from_dict"
 MODELS = ("sadowsky", "wunderlich", "rod")
 END_TYPES = ("clamped", "pinned", "free")
 OBSERVABLES = ("energy", "end_force", "end_moment", "end_position", "end_rotation",
-               "midspan_deflection", "elastica")
+               "midspan_deflection", "elastica", "linking")
 
 # Every key a scene may hold, with its default; None means "derived" or "not set".
 DEFAULTS = {
@@ -317,6 +317,8 @@ def _check_closure(d, ends_given):
         _err("start.type", "a closed ribbon needs start.type = 'clamped': it fixes the rigid motion")
     if d["end"]["type"] != "free" or ends_given["end"]:
         _err("end.type", "a closed ribbon's end is set by the closure: leave the [end] table out")
+    if "linking" not in d["output"]["observables"]:
+        d["output"]["observables"] = list(d["output"]["observables"]) + ["linking"]
     for r in d["load"]["ramp"]:
         if r["parameter"].startswith("end."):
             _err("load.ramp", f"{r['parameter']}: a closed ribbon has no free end to load")

@@ -44,6 +44,7 @@ def test_cylindrical_ribbon_ring_is_stress_free(model, quiet):
     E_natural = -0.5 * 1.0 * 0.05 * KAPPA**2 * L  # eq:Energy8, D = 1, W = 0.05
     assert abs(sim.summary["energy"] / E_natural - 1.0) < 1e-9
     assert max(closure_error(sim, 0)) < 1e-10
+    assert abs(sim.summary["observables"][-1]["linking_number"]) < 1e-6
 
 
 def test_naturally_curved_rod_ring_is_stress_free(quiet):
@@ -93,6 +94,9 @@ def test_twisted_isotropic_rod_ring(half_turns, quiet):
         errors.append(max(np.max(np.abs(v["omega"][:, 2] - tau)),
                           np.max(np.abs(np.hypot(v["omega"][:, 0], v["omega"][:, 1]) - KAPPA))))
         assert max(closure_error(sim, half_turns)) < 1e-12  # closure is exact (Dirichlet)
+        # topology: Lk = Tw + Wr = k/2 (planar circle: Wr = 0)
+        lk = sim.summary["observables"][-1]["linking_number"]
+        assert abs(lk - half_turns / 2) < 1e-4, lk
     assert abs(sim.summary["energy"] / E_exact - 1) < 1e-10
     rate = -np.polyfit(np.log(n), np.log(errors), 1)[0]
     assert rate > 3.5, f"strain error should fall like h^4 for degree 3, got {rate:.2f}: {errors}"
