@@ -34,9 +34,10 @@ Methods (h = spacing between samples):
 * Gauss linking number: exact Gauss integral of two closed polygons (the same pair formula),
   an integer up to round-off whenever the polygons are disjoint.
 
-Measured on x(s) = ((1 + 0.2 cos 3s) cos s, (1 + 0.2 cos 3s) sin s, 0.6 sin 2s + 0.3 cos 3s)
-with 128 segments (Wr = 0.0057149 from Fuller's formula): polygon writhe error 1.5e-4,
-extrapolated 4e-6; twist error 1e-4, extrapolated 2e-7.
+Measured (tests/test_topology.py) on the chiral curve x(s) = (r cos s, r sin s,
+sin 2s + 0.3 cos 3s), r = 1 + 0.6 cos 3s, Wr = −0.1859988 by Fuller's formula, 256 segments:
+writhe error 6.1e-4 (polygon), 2.5e-6 (extrapolated); twist error 4.1e-4, 2.9e-7; Tw + Wr
+within 2.0e-4, 2.8e-6 of the exact half-integer; Gauss linking number within 2e-16.
 """
 import numpy as np
 from scipy.interpolate import CubicSpline
