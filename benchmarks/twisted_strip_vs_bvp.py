@@ -11,28 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from fem_ribbon import kinematics as kin
-from fem_ribbon.reference.wunderlich_bvp import ClampedEnds, factor, solve_clamped_wunderlich
+from fem_ribbon.reference.compare import bvp_from_simulation
 from fem_ribbon.scene import load_scene
 from fem_ribbon.simulation import run
 
 SCENE = Path(__file__).resolve().parents[1] / "demos" / "twisted_strip" / "twisted_strip.toml"
-
-
-def bvp_reference(sim, tol):
-    """solve_bvp started from a finite-element state."""
-    scene = sim.formulation.scene
-    r, end = scene.ribbon, scene.end("end")
-    prm = ClampedEnds(r["length"], r["width"], r["bending_modulus"],
-                      tuple(np.array([r["length"], 0, 0]) + end.displacement),
-                      kin.rotation_quaternion(end.rotation_axis, end.rotation_angle))
-    S = np.linspace(0.0, r["length"], 401)
-    v = sim.sampler.at(S)
-    q = v["q"] / np.linalg.norm(v["q"], axis=1)[:, None]
-    eta, W, D = v["eta"], r["width"], r["bending_modulus"]
-    p = 0.5 * D * W * W * (1 + eta**2) ** 2 * v["omega"][:, 0] ** 2 * factor(np.gradient(eta, S) * W)[1]
-    guess = np.vstack([v["x"].T, q.T, v["M_spatial"].T, v["R"].T, eta, p])
-    return solve_clamped_wunderlich(prm, S, guess, tol=tol)
 
 
 def main():
@@ -53,7 +36,7 @@ def main():
     refs = {}
     for tol in (1e-8, 1e-9):
         t0 = time.perf_counter()
-        ref = bvp_reference(sims[(3, 64)], tol)
+        ref, _ = bvp_from_simulation(sims[(3, 64)], tol)
         refs[tol] = {"energy": ref.energy, "nodes": ref.n_nodes, "time_s": time.perf_counter() - t0,
                      "max_abs_u": ref.max_abs_u}
         print(f"solve_bvp tol={tol:g}: E = {ref.energy:.12f}, {ref.n_nodes} nodes, "

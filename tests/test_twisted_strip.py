@@ -40,24 +40,9 @@ def test_energy_converges_with_fitted_rate(energies):
 
 def test_energy_matches_independent_solve_bvp(energies):
     """Same equilibrium by scipy.solve_bvp on the strong form: energies agree to 1e-5 relative."""
-    from fem_ribbon import kinematics as kin
-    from fem_ribbon.reference.wunderlich_bvp import ClampedEnds, solve_clamped_wunderlich
+    from fem_ribbon.reference.compare import bvp_from_simulation
     E_fe, sim = energies[64]
-    scene = sim.formulation.scene
-    r, end = scene.ribbon, scene.end("end")
-    prm = ClampedEnds(r["length"], r["width"], r["bending_modulus"],
-                      tuple(np.array([r["length"], 0, 0]) + end.displacement),
-                      kin.rotation_quaternion(end.rotation_axis, end.rotation_angle))
-    S = np.linspace(0.0, r["length"], 401)
-    v = sim.sampler.at(S)
-    q = v["q"] / np.linalg.norm(v["q"], axis=1)[:, None]
-    eta = v["eta"]
-    W, D = r["width"], r["bending_modulus"]
-    u = np.gradient(eta, S) * W
-    from fem_ribbon.reference.wunderlich_bvp import factor
-    p = 0.5 * D * W * W * (1 + eta**2) ** 2 * v["omega"][:, 0] ** 2 * factor(u)[1]
-    guess = np.vstack([v["x"].T, q.T, v["M_spatial"].T, v["R"].T, eta, p])
-    ref = solve_clamped_wunderlich(prm, S, guess, tol=1e-8)  # 1e-9 changes E by < 1e-12
+    ref, v = bvp_from_simulation(sim, tol=1e-8)  # 1e-9 changes E by < 1e-12
     rel = abs(E_fe / ref.energy - 1.0)
     assert rel < 1e-5, f"FE energy {E_fe:.10f} vs solve_bvp {ref.energy:.10f}: {rel:.2e}"
     assert np.allclose(ref.R, v["R"][0], rtol=1e-4, atol=1e-6)
