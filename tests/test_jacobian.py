@@ -60,3 +60,18 @@ def test_jacobian_nonsingular_on_the_elastica_path(model, quiet):
     sim = run(scene, None, report=quiet)
     s = np.linalg.svd(dense_jacobian(sim.solver, sim.formulation), compute_uv=False)
     assert s[-1] / s[0] > 1e-9, f"condition number {s[0] / s[-1]:.3e}"
+
+
+@pytest.mark.parametrize("scene_file", ["twisted_strip/twisted_strip.toml", "helix/helix.toml"])
+def test_jacobian_nonsingular_on_ribbon_demos(scene_file, quiet):
+    """The same check on the clamped strip with eta' != 0 and on the helix (free end)."""
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("dense check is serial")
+    overrides = ["mesh.elements=12"]
+    if scene_file.startswith("helix"):  # its wrench is set by the demo: use the flagship scene
+        path = ROOT / "fem_ribbon" / "scenes" / "helical_ribbon.toml"
+    else:
+        path = ROOT / "demos" / scene_file
+    sim = run(load_scene(path, overrides), None, report=quiet)
+    s = np.linalg.svd(dense_jacobian(sim.solver, sim.formulation), compute_uv=False)
+    assert s[-1] / s[0] > 1e-9, f"condition number {s[0] / s[-1]:.3e}"
