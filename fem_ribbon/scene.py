@@ -65,6 +65,7 @@ DEFAULTS = {
     "output": {
         "xdmf": True,
         "picture": True,
+        "stability": False,   # lowest eigenvalues of the constrained Hessian (serial, dense)
         "observables": ["energy", "end_force", "end_moment", "end_rotation",
                         "midspan_deflection"],
     },
@@ -370,7 +371,7 @@ def _check_output(d):
         if not k.split("_")[0] in ("snes", "ksp", "pc", "mat"):
             _err(f"solver.options.{k}", "PETSc options here start with snes_, ksp_, pc_ or mat_")
     o = d["output"]
-    for k in ("xdmf", "picture"):
+    for k in ("xdmf", "picture", "stability"):
         if not isinstance(o[k], bool):
             _err(f"output.{k}", "must be true or false")
     for name in o["observables"]:

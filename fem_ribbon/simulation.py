@@ -90,6 +90,15 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     if writer:
         writer.close()
     summary = _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start)
+    if scene.data["output"]["stability"] and steps and comm.size == 1:
+        from .stability import constrained_hessian_eigenvalues
+        ev = constrained_hessian_eigenvalues(solver)
+        scale = max(abs(ev).max(), 1e-300)
+        summary["stability"] = {"lowest_eigenvalues": ev.tolist(),
+                                "negative": int(np.sum(ev < -1e-8 * scale)),
+                                "near_zero": int(np.sum(abs(ev) <= 1e-8 * scale))}
+        say(f"fem_ribbon: constrained Hessian: {summary['stability']['negative']} negative, "
+            f"{summary['stability']['near_zero']} near-zero of the lowest {len(ev)} eigenvalues")
     sim = Simulation(summary, fm, solver, sampler, fields, steps, files)
     if out:
         fields.update()

@@ -1,0 +1,42 @@
+"""Stability of a converged equilibrium: eigenvalues of the constrained Hessian.
+
+The Jacobian of the Lagrangian is the KKT matrix [[H, Bᵀ], [B, 0]] in (primal, multiplier)
+dofs.  An equilibrium is a local minimum of the energy on the constraint manifold when
+Zᵀ H Z ≥ 0 with Z a basis of ker B (second-order condition).  This is a dense, serial check
+for the moderate meshes of 1D problems (a few thousand dofs); eigenvalues are in the dof metric,
+so only their signs and the count of negative ones are meaningful across meshes.
+"""
+import numpy as np
+import scipy.linalg
+
+from . import compat
+
+__all__ = ["PRIMAL_FIELDS", "constrained_hessian_eigenvalues"]
+
+PRIMAL_FIELDS = ("x", "q", "omega", "eta")
+
+
+def _dofs(formulation, names):
+    out = []
+    for name in names:
+        if name in formulation.index:
+            _, dofs = compat.collapse(formulation.W.sub(formulation.index[name]))
+            out.append(np.asarray(dofs))
+    return np.sort(np.concatenate(out))
+
+
+def constrained_hessian_eigenvalues(solver, count=8):
+    """The `count` lowest eigenvalues of Zᵀ H Z at the current state (serial only)."""
+    fm = solver.fm
+    if fm.comm.size > 1:
+        raise RuntimeError("constrained_hessian_eigenvalues runs on one rank")
+    solver._J(None, fm.u.vector, solver.A, solver.A)
+    J = solver.A.convert("dense").getDenseArray()
+    fixed = np.unique(np.concatenate([bc.dof_indices()[0] for bc in fm.bcs]))
+    primal = np.setdiff1d(_dofs(fm, PRIMAL_FIELDS), fixed)
+    multipliers = np.setdiff1d(_dofs(fm, [n for n in fm.names if n not in PRIMAL_FIELDS]), fixed)
+    H = J[np.ix_(primal, primal)]
+    H = 0.5 * (H + H.T)  # dead moments make J slightly non-symmetric; the check is for potentials
+    B = J[np.ix_(multipliers, primal)]
+    Z = scipy.linalg.null_space(B, rcond=1e-10)
+    return scipy.linalg.eigvalsh(Z.T @ H @ Z)[:count]

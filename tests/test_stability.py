@@ -1,0 +1,42 @@
+"""Constrained-Hessian stability: Michell's twisted ring loses stability at Tw = √3 B / C."""
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from fem_ribbon.stability import constrained_hessian_eigenvalues
+
+from test_closure import L, ring_scene, run, twisted_circle
+
+C_OVER_B = 0.7  # ring_scene's rod: B1 = B2 = 1, C = 0.7
+HALF_TURNS_CRITICAL = 2 * np.sqrt(3) / C_OVER_B  # Michell: twist turns * C/B = √3
+
+
+@pytest.mark.parametrize("half_turns", [2, 4, 6])
+def test_michell_twisted_ring(half_turns, quiet):
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("dense check is serial")
+    sim = run(ring_scene("rod", half_turns=half_turns, n=32, degree=3), None, report=quiet,
+              initial=twisted_circle(half_turns * np.pi / L))
+    ev = constrained_hessian_eigenvalues(sim.solver)
+    tol = 1e-6 * np.abs(ev).max()
+    negative = int(np.sum(ev < -tol))
+    # one zero mode: the ring's symmetry (shift along S with a spin about d3) survives the clamp
+    assert np.sum(np.abs(ev) <= tol) >= 1
+    if half_turns < HALF_TURNS_CRITICAL:
+        assert negative == 0, ev
+    else:
+        assert negative >= 1, ev
+
+
+def test_buckled_elastica_is_stable_and_reported(quiet):
+    """Displacement-controlled buckled elastica: a minimum; summary.json carries the check."""
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("dense check is serial")
+    from fem_ribbon.scene import load_scene
+    from conftest import ROOT
+    scene = load_scene(ROOT / "demos" / "elastica" / "elastica.toml",
+                       ["mesh.elements=16", "load.steps=4", "output.stability=true",
+                        "load.ramp=[{parameter='end.displacement', start=[0,0,0], stop=[-0.5,0,0]}]"])
+    sim = run(scene, None, report=quiet)
+    st = sim.summary["stability"]
+    assert st["negative"] == 0 and len(st["lowest_eigenvalues"]) == 8
