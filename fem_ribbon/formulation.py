@@ -16,6 +16,8 @@ Unknowns (eq:unknowns), with the reason for each space (degree k ≥ 1, N elemen
   eta and two constraints, as the paper argues.
 - rho ∈ CG_1², only with pinned ends: point multipliers of the pin conditions, kept at zero away
   from the pinned vertices (dolfinx 0.5 has no global "Real" space).
+- closed Wunderlich ribbons only: rho_eta ∈ CG_1 with sigma_eta ∈ DG_0 imposing rho_eta' = 0, a
+  global constant multiplier of the seam condition eta(L) = (−1)^k eta(0).
 
 The norm of q is a gauge (the frame uses q/|q|); the term (k_ref/2)(|q|² − 1)² fixes it without
 changing the solution, since nothing else depends on |q|.
