@@ -168,7 +168,8 @@ def run_load_path(formulation, solver, scene, observe=None, report=print):
     n_steps = load["steps"] if scene.ramps else 1
     dt_nominal = 1.0 / n_steps
     dt, t, steps, retries, previous = dt_nominal, 0.0, [], 0, None
-    dt_min = dt_nominal / 2.0 ** load["max_retries"]  # a path that stalls below this has failed
+    # a path that stalls below dt_min has failed; without ramps a smaller step changes nothing
+    dt_min = dt_nominal / 2.0 ** load["max_retries"] if scene.ramps else dt_nominal
     while t < 1.0 - 1e-12:
         next_grid = (np.floor(t / dt_nominal + 1e-9) + 1.0) * dt_nominal
         t_new = min(1.0, t + dt) if load["adaptive"] else min(1.0, t + dt, next_grid)
