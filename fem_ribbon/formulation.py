@@ -334,6 +334,15 @@ class Formulation:
             qp = kin.rotation_quaternion(axis, eps * shape(mode * np.pi * S / L), np.cos, np.sin)
             return kin.qmul(qp, qr)
 
+        self.set_frame_state(frame, init["eta"])
+
+    def set_frame_state(self, frame, eta=0.0):
+        """Start from a frame S -> quaternion (numpy), x = ∫ d3 from x(0) = 0, constant eta.
+
+        The strains are set to those of the frame; a closed ribbon keeps the quaternion sign
+        the frame has at S = L.
+        """
+        L = self.length
         S_fine = np.linspace(0.0, L, 4001)
         d3 = np.array(kin.rotate(frame(S_fine), kin.E[2]))
         x_fine = np.concatenate([np.zeros((3, 1)), np.cumsum(0.5 * (d3[:, 1:] + d3[:, :-1])
@@ -342,10 +351,10 @@ class Formulation:
         self._interp("x", lambda p: np.array([np.interp(p[0], S_fine, xi) for xi in x_fine]))
         self._interp("q", lambda p: np.array(frame(p[0])))
         if self.is_ribbon:
-            self._interp("eta", lambda p: np.full(p.shape[1], init["eta"]))
+            self._interp("eta", lambda p: np.full(p.shape[1], eta))
         self.u.x.scatter_forward()
         self.project_strains()
-        if self.closed:  # keep the quaternion sign the starting state has at S = L
+        if self.closed:
             self.closure_sign = 1.0
             _, q_end = self.end_state("end", self._params)
             self.closure_sign = 1.0 if np.dot(q_end, np.asarray(frame(L), float)) >= 0 else -1.0

@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 
 from fem_ribbon import kinematics as kin
-from fem_ribbon.formulation import Formulation
 from fem_ribbon.scene import SceneError, scene_from_dict
 from fem_ribbon.simulation import run
 
@@ -64,20 +63,12 @@ def test_straight_rod_closed_into_a_ring(quiet):
 
 def twisted_circle(tau):
     """Initial state: a planar circle whose frame twists at rate tau about d3."""
+    def frame(S):
+        q_circle = kin.rotation_quaternion((0.0, 0.0, 1.0), KAPPA * S, np.cos, np.sin)
+        return kin.qmul(q_circle, kin.rotation_quaternion(kin.E[2], tau * S, np.cos, np.sin))
+
     def set_state(fm):
-        fm.set_reference_state()
-        def frame(S):
-            q_circle = kin.rotation_quaternion((0.0, 0.0, 1.0), KAPPA * S, np.cos, np.sin)
-            return kin.qmul(q_circle, kin.rotation_quaternion(kin.E[2], tau * S, np.cos, np.sin))
-        fm._interp("q", lambda p: np.array(frame(p[0])))
-        fm._interp("x", lambda p: np.array([np.sin(KAPPA * p[0]) / KAPPA,
-                                            (1 - np.cos(KAPPA * p[0])) / KAPPA, 0 * p[0]]))
-        fm.u.x.scatter_forward()
-        fm.project_strains()
-        fm.closure_sign = 1.0
-        _, q_end = fm.end_state("end", {})
-        fm.closure_sign = 1.0 if np.dot(q_end, np.asarray(frame(L), float)) >= 0 else -1.0
-        fm.set_boundary_values({})
+        fm.set_frame_state(frame)
     return set_state
 
 

@@ -48,7 +48,7 @@ def test_defaults_resolved_and_units():
     s = scene_from_dict(BASE)
     d = s.as_dict()
     assert d["ribbon"]["bending_modulus"] == 1.0
-    assert d["mesh"] == {"elements": 64, "degree": 2} or d["mesh"]["elements"] > 0
+    assert d["mesh"] == {"elements": 64, "degree": 2}
     assert d["start"]["eta"] == 0.0 and d["end"]["eta"] == "natural"
     assert d["solver"]["prefix"] == "ribbon_"
 
