@@ -1,5 +1,9 @@
 """Möbius band at W/L = 1/30 on several meshes: is U mesh-converged?  (It is not yet.)
 
+Measured: the interpolated start of a finer mesh does not relax.  Its residual sits in the
+strain-penalty term next to the flat point, where the coarse frame turns inside an element;
+see benchmarks/mobius_penalty.py for how much of U that rotation is.
+
 The first mesh starts from the Ritz band, each finer one from the previous result
 (interpolated), and each is relaxed (demos/mobius/mobius.toml, no width steps).  Printed and written to benchmarks/results/mobius_mesh.json: U = 2E/(DW), Tw, Lk,
 max |eta' W|, the unresolved rotation, relaxation steps and wall time; a rate is fitted only

@@ -20,8 +20,12 @@ Unknowns (eq:unknowns), with the reason for each space (degree k ≥ 1, N elemen
   global constant multiplier of the seam condition eta(L) = (−1)^k eta(0); rho_phase ∈ CG_1,
   live at S = 0 only, the multiplier of the phase condition eta'(0) = 0 (the shift gauge).
 - mesh.eta_slope = "tanh" (rectangular Wunderlich ribbons): s ∈ DG_{k−1} with eta' W = 2 tanh(s)
-  imposed by mu_s ∈ DG_{k−1}; the energy uses f = s / tanh(s), so the striction line cannot
-  reach an edge whatever Newton does, and the edge singularity |eta' W| → 2 is s → ∞.
+  imposed by mu_s ∈ DG_{k−1}; the energy uses f = s / tanh(s), so the energy is finite whatever
+  Newton does, and the edge singularity |eta' W| → 2 is s → ∞.  The constraint is collocated at
+  the k Gauss–Lobatto points of each element, not L²-projected: a projection of the saturating
+  tanh(s) onto P_{k−1} overshoots (|eta' W| = 2.08 was measured next to a Möbius flat point, a
+  striction line on the ribbon that the energy did not see).  For k = 2, eta' is linear between
+  two collocated values inside (−2, 2), so the surface built from eta is valid everywhere.
 
 The norm of q is a gauge (the frame uses q/|q|); the term (k_ref/2)(|q|² − 1)² fixes it without
 changing the solution, since nothing else depends on |q|.
@@ -172,6 +176,9 @@ class Formulation:
         self.dx = ufl.Measure("dx", domain=self.mesh, metadata=md)
         self.dx_nodes = ufl.Measure("dx", domain=self.mesh, metadata={
             "quadrature_rule": "GLL", "quadrature_degree": 2 * k - 1})
+        # k Gauss–Lobatto points (exact to degree 2k − 3): as many as a P_{k−1} field has dofs
+        self.dx_slope = ufl.Measure("dx", domain=self.mesh, metadata={
+            "quadrature_rule": "GLL", "quadrature_degree": max(2 * k - 3, 1)})
         self.ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.facet_tags)
 
     def _build_constants(self):
@@ -246,12 +253,12 @@ class Formulation:
             lam, eta = f["lam"], f["eta"]
             # −lambda_g C_g − lambda_d C_d with C_g = kappa_g − omega2, C_d = eta omega1 − omega3
             density += lam[0] * (omega[1] - self.kappa_g) + lam[1] * (omega[2] - eta * omega[0])
-            if self.slope_variable:
-                W = self.c["ribbon.width"]
-                density += f["mu_s"] * (self._derivative(eta) - 2.0 / W * ufl.tanh(f["s"]))
         # the gauge acts at the Lagrange nodes only (GLL points): between nodes a CG_k q cannot
         # keep |q| = 1 under rotation, and penalising it there would lock the rotations
         lag = density * dx + gauge * self.dx_nodes + self._proximal_term()
+        if self.slope_variable:  # collocated at the GLL points: see the module docstring
+            gap = self._derivative(f["eta"]) - 2.0 / self.c["ribbon.width"] * ufl.tanh(f["s"])
+            lag += f["mu_s"] * gap * self.dx_slope
         if self.seam_eta:
             rho, sigma, eta = f["rho_eta"], f["sigma_eta"], f["eta"]
             parity = (-1.0) ** self.half_turns  # eta changes sign with d1 for odd half-turns
@@ -311,9 +318,9 @@ class Formulation:
         return F
 
     def striction_margin(self):
-        """UFL min(1 − A V+, 1 − A V-): must stay > 0 (striction line off the ribbon)."""
-        if self.slope_variable:
-            return 1.0 - abs(ufl.tanh(self.f["s"]))  # > 0 for every s: never a violation
+        """UFL min(1 − A V+, 1 − A V-): must stay > 0 (striction line off the ribbon).
+
+        From eta itself, also with the slope variable s: the surface is built from eta."""
         eta = self.f["eta"]
         A = inverse_striction(eta, self._derivative(eta), self.kappa_g)
         Vm, Vp = edge_functions(eta, self.c["ribbon.width"], self.kappa_g, ops.UFL)

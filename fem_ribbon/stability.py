@@ -11,7 +11,7 @@ import scipy.linalg
 
 from . import compat
 
-__all__ = ["PRIMAL_FIELDS", "constrained_hessian_eigenvalues"]
+__all__ = ["PRIMAL_FIELDS", "constrained_hessian_eigenvalues", "constrained_hessian_modes"]
 
 PRIMAL_FIELDS = ("x", "q", "omega", "eta", "s")
 
@@ -27,6 +27,15 @@ def _dofs(formulation, names):
 
 def constrained_hessian_eigenvalues(solver, count=8):
     """The `count` lowest eigenvalues of Zᵀ H Z at the current state (serial only)."""
+    return constrained_hessian_modes(solver, count)[0]
+
+
+def constrained_hessian_modes(solver, count=8):
+    """Lowest eigenvalues of Zᵀ H Z and, for each, the share of its mode in every primal field.
+
+    The shares (summing to 1 over the fields, in the dof metric) tell a physical soft mode,
+    spread over x and q, from a discretization one living in a single auxiliary field.
+    """
     fm = solver.fm
     if fm.comm.size > 1:
         raise RuntimeError("constrained_hessian_eigenvalues runs on one rank")
@@ -41,4 +50,10 @@ def constrained_hessian_eigenvalues(solver, count=8):
     H = 0.5 * (H + H.T)  # dead moments make J slightly non-symmetric; the check is for potentials
     B = J[np.ix_(multipliers, primal)]
     Z = scipy.linalg.null_space(B, rcond=1e-10)
-    return scipy.linalg.eigvalsh(Z.T @ H @ Z)[:count]
+    values, vectors = scipy.linalg.eigh(Z.T @ H @ Z, subset_by_index=[0, min(count, Z.shape[1]) - 1])
+    modes = Z @ vectors
+    where = {n: np.searchsorted(primal, np.intersect1d(_dofs(fm, [n]), primal))
+             for n in PRIMAL_FIELDS if n in fm.index}
+    shares = [{n: float(np.sum(m[i] ** 2) / np.sum(m ** 2)) for n, i in where.items()}
+              for m in modes.T]
+    return values, shares

@@ -62,3 +62,24 @@ def test_relaxed_band_is_a_local_minimum(band):
         pytest.skip("dense check is serial")
     st = band.summary["observables"][0]
     assert st["negative"] == 0, st["lowest_eigenvalues"]
+
+
+def test_slope_is_collocated_and_the_surface_valid(band):
+    """eta' W = 2 tanh(s) at both ends of every element, so |eta' W| < 2 along each (k = 2).
+
+    An L² projection of the constraint overshot here: |eta' W| = 2.08 from eta next to the
+    flat point, a striction line on the ribbon that the energy (in s) did not see.
+    """
+    import dolfinx.fem as fem
+    import ufl
+    fm = band.formulation
+    W = float(fm.c["ribbon.width"].value)
+    cells = np.arange(fm.mesh.topology.index_map(1).size_local, dtype=np.int32)
+    ends = np.array([[0.0], [1.0]])
+    from_eta = fem.Expression(W * fm.f["eta"].dx(0), ends).eval(cells)
+    from_s = fem.Expression(2.0 * ufl.tanh(fm.f["s"]), ends).eval(cells)
+    tol = 1e3 * np.finfo(float).eps ** 0.5  # the Newton tolerance on the constraint rows
+    assert np.max(np.abs(from_eta - from_s)) < tol, np.max(np.abs(from_eta - from_s))
+    inside = fem.Expression(W * fm.f["eta"].dx(0), np.linspace(0, 1, 11)[:, None]).eval(cells)
+    assert np.max(np.abs(inside)) < 2.0
+    assert band.summary["observables"][0]["max_abs_eta_prime_w"] < 2.0

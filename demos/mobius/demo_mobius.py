@@ -138,15 +138,30 @@ if MPI.COMM_WORLD.rank == 0:
 #
 # On this mesh (64 elements of degree 2, `strain_penalty` 10) the relaxed band at
 # $W/L = 1/30$ is closed, has $Lk = 1/2$, the two-fold symmetry to about $10^{-3}$ of its
-# size, an unresolved rotation below $10^{-3}$ and no negative eigenvalue of the constrained
-# Hessian; we measured $U = 18.33$, $Tw = 0.317$.  The striction line nearly touches the
-# edge at the flat point ($|\eta' W| \approx 1.997$), the stress localisation Starostin and
-# van der Heijden found in 2015.  Newton alone cannot follow a width increment from there;
-# relaxing the failed steps carries the band to $W/L \approx 0.064$.  Along the way the lowest
-# eigenvalue of the constrained Hessian falls (1.8e-4, 1.6e-4, 5.8e-5 at $W/L$ = 0.033, 0.05,
-# 0.064: zero near 0.07 by linear extrapolation), and at $W/L \approx 0.069$ the linearized
-# system is singular (MUMPS fails), on 32 elements as on 64: this branch loses stability
-# there, at a fold or a bifurcation that natural-parameter continuation cannot pass
-# (pseudo-arclength continuation or branch switching would).  The run says so and keeps
-# every band computed.  The energy is not mesh-converged yet (`benchmarks/mobius_mesh.py`):
-# resolving the flat point (`mesh.refine_at`, `mesh.grading`) is the next step.
+# size and no negative eigenvalue of the constrained Hessian.  The striction line nearly
+# touches the edge at the flat point ($|\eta' W| \to 2$, measured from $\eta$ itself), the
+# stress localisation Starostin and van der Heijden found in 2015.  The slope constraint
+# $\eta' W = 2\tanh s$ is collocated at the element ends, so that the surface drawn from
+# $\eta$ is valid; an $L^2$ projection of it had let $|\eta' W|$ reach 2.08 there.
+#
+# Newton alone cannot follow a width increment from the flat point; relaxing the failed
+# steps carries the band to $W/L \approx 0.064$, and then the linear solves fail (MUMPS
+# reports the matrix singular).  The lowest eigenvalue of the constrained Hessian falls on
+# the way (table above), but we do not read that as the band losing stability.
+# `benchmarks/mobius_penalty.py` prints the field shares of the lowest modes at
+# $W/L = 1/30$: the lowest one lives mostly (78 %) in the slope variable $s$.
+# Where $|\eta' W| \to 2$, $d\tanh s/ds \to 0$, so the variable that keeps the
+# striction line off the ribbon also makes the Jacobian degenerate.  The same band re-solved
+# with $\eta'$ itself as the unknown (`mesh.eta_slope = "direct"`, 6 Newton steps) has no
+# such mode: its lowest modes are frame modes.  But there Newton creeps along the width,
+# because the discrete solution sits against $|\eta' W| = 2$ at an element end and the line
+# search only takes tiny steps.  Neither parametrization gets to $W/L = 0.4$ on this mesh,
+# and whether the branch stays stable beyond 0.064 is still open.  The run stops, says why,
+# and keeps every band computed.
+#
+# The energy is not converged either.  The same benchmark raises the strain penalty $\beta$
+# at fixed mesh and $U$ climbs with it (18.34 at $\beta = 10$, 18.63 at $\beta = 300$ on 64
+# elements).  So the frame rotation that the DG strains do not see, all of it next to the
+# flat point, lowers $U$ by about 2 %.  Mesh refinement there (`mesh.refine_at`,
+# `mesh.grading`) with a large $\beta$ is what the energy needs, and so far no such start
+# relaxes (`benchmarks/mobius_mesh.py`).
