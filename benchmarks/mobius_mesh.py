@@ -1,13 +1,16 @@
 """Möbius band at W/L = 1/30 on several meshes: is U mesh-converged?  (It is not yet.)
 
-Measured: the interpolated start of a finer mesh does not relax.  Its residual sits in the
-strain-penalty term next to the flat point, where the coarse frame turns inside an element;
-see benchmarks/mobius_penalty.py for how much of U that rotation is.
+The first mesh is relaxed from the Ritz start (demos/mobius/mobius.toml, no width steps).
+Each finer mesh starts from the previous result: every field interpolated, then the strains
+re-set to those of the interpolated frame and s to artanh(eta' W / 2) at the new collocation
+points.  It is then relaxed from a stiff viscosity (nu = 1e8: the start is far from the finer
+mesh's equilibrium next to the flat point, where the coarse frame turns inside an element).
 
-The first mesh starts from the Ritz band, each finer one from the previous result
-(interpolated), and each is relaxed (demos/mobius/mobius.toml, no width steps).  Printed and written to benchmarks/results/mobius_mesh.json: U = 2E/(DW), Tw, Lk,
-max |eta' W|, the unresolved rotation, relaxation steps and wall time; a rate is fitted only
-if the differences of U shrink.
+Printed and written to benchmarks/results/mobius_mesh.json, one row per mesh: U = 2E/(DW),
+Tw, Lk, max |eta' W|, the unresolved rotation, relaxation steps, wall time, and whether the
+state is an equilibrium.  A state that is not one is kept in the record with its message, as
+a measurement of how far the relaxation got, never as a result.  A rate is fitted only if
+three or more meshes reached an equilibrium and the differences of U shrink.
 
     .venv/bin/python benchmarks/mobius_mesh.py [N1,N2,...]
 """
@@ -17,58 +20,68 @@ import time
 from pathlib import Path
 
 import numpy as np
+from mpi4py import MPI
 
 from common import write_results
+from fem_ribbon.formulation import Formulation
+from fem_ribbon.observables import Sampler, observe
+from fem_ribbon.relaxation import relax
 from fem_ribbon.scene import load_scene
 from fem_ribbon.simulation import run
-from fem_ribbon.solver import SolveFailure
+from fem_ribbon.solver import NonlinearSolver, SolveFailure
 
 ROOT = Path(__file__).resolve().parents[1]
-meshes = [int(n) for n in (sys.argv[1] if len(sys.argv) > 1 else "32,64,128").split(",")]
+SCENE = ROOT / "demos" / "mobius" / "mobius.toml"
+QUICK = ["load.steps=1", "load.max_retries=0", "load.relax=false", "output.stability=false"]
+meshes = [int(n) for n in (sys.argv[1] if len(sys.argv) > 1 else "64,128").split(",")]
 
 
-def refine_from(coarse):
-    """Start a finer mesh from a coarser result; s is recomputed from the interpolated eta."""
-    def start(fm):
-        fm.interpolate_from(coarse)
-        fm.project_slope()
-    return start
+def record(n, fm, solver, sampler, converged, steps, message, t0):
+    obs = observe(sampler, ["energy", "linking"], fm.scene)
+    return {"elements": n, "degree": fm.degree, "equilibrium": bool(converged),
+            "relaxation_steps": steps, "message": message,
+            "energy_normalized": 2.0 * sampler.energy() / fm.current_stiffness(),
+            "twist": obs["twist"], "linking_number": obs["linking_number"],
+            "max_abs_eta_prime_w": 2.0 * (1.0 - solver.striction_margin()),
+            "unresolved_rotation": sampler.unresolved_rotation(),
+            "wall_time_s": time.perf_counter() - t0}
 
 
 rows, previous = [], None
 for n in meshes:
-    scene = load_scene(ROOT / "demos" / "mobius" / "mobius.toml",
-                       [f"mesh.elements={n}", "load.steps=1", "load.max_retries=0",
-                        "load.relax=false", "output.stability=false"])
     t0 = time.perf_counter()
-    start = None if previous is None else refine_from(previous)
-    try:
-        sim = run(scene, None, report=lambda *a: None, initial=start)
-    except SolveFailure as failure:
-        sim = failure.simulation
-    relax = sim.summary.get("start", {}).get("relaxation", {})
-    row = {"elements": n, "degree": scene.data["mesh"]["degree"],
-           "relaxed": bool(relax.get("converged")), "relaxation_steps": relax.get("steps"),
-           "wall_time_s": time.perf_counter() - t0}
-    if row["relaxed"]:
-        first = sim.summary["observables"][0]
-        row.update({k: first[k] for k in ("energy_normalized", "twist", "writhe",
-                                          "linking_number", "max_abs_eta_prime_w",
-                                          "unresolved_rotation", "symmetry_misfit")})
+    if previous is None:
+        try:
+            sim = run(load_scene(SCENE, QUICK + [f"mesh.elements={n}"]), None, report=lambda *a: None)
+        except SolveFailure as failure:  # the one width step may fail: the relaxed start is kept
+            sim = failure.simulation
+        r = sim.summary["start"]["relaxation"]
+        fm, solver, sampler = sim.formulation, sim.solver, sim.sampler
+        row = record(n, fm, solver, sampler, r["converged"], r["steps"], r["message"], t0)
     else:
-        row["message"] = relax.get("message")
+        scene = load_scene(SCENE, QUICK + [f"mesh.elements={n}"])
+        fm = Formulation(scene, MPI.COMM_WORLD)
+        fm.interpolate_from(previous)
+        fm.project_strains()
+        fm.project_slope()
+        solver = NonlinearSolver(fm, f"mesh{n}_", scene.data["solver"]["options"])
+        sampler = Sampler(fm)
+        r = relax(fm, solver, sampler.energy, nu_start=1e8, max_steps=1000, report=lambda *a: None)
+        row = record(n, fm, solver, sampler, r.converged, r.steps, r.message, t0)
     rows.append(row)
-    previous = sim.formulation if row["relaxed"] else previous
     print(json.dumps(row), flush=True)
+    if not row["equilibrium"]:
+        break  # a finer mesh would start from a state that is not an equilibrium
+    previous = fm
 
-U = [r.get("energy_normalized") for r in rows]
+U = [r["energy_normalized"] for r in rows if r["equilibrium"]]
 fit = None
-if all(u is not None for u in U) and len(U) >= 3:
+if len(U) >= 3:
     d = np.abs(np.diff(U))
     if np.all(d[1:] < d[:-1]):
-        h = 1.0 / np.array(meshes[1:], float)
+        h = 1.0 / np.array(meshes[1:len(U)], float)
         fit = float(np.polyfit(np.log(h), np.log(d), 1)[0])
-print("U:", U, "| fitted rate of successive differences:", fit if fit is not None else
-      "none (the differences do not shrink)")
+print("U at equilibria:", U, "| fitted rate of successive differences:",
+      fit if fit is not None else f"none ({len(U)} equilibria; a rate needs 3 with shrinking differences)")
 write_results(ROOT / "benchmarks" / "results" / "mobius_mesh.json",
               {"width_over_length": 1 / 30, "rows": rows, "rate": fit})

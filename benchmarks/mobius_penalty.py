@@ -1,5 +1,7 @@
 """Möbius band at W/L = 1/30, N = 64: how much of U is discretization at the flat point?
 
+About 7 minutes.
+
 Two measurements on the band of demos/mobius/mobius.toml (relaxed from the Ritz start):
 
 1. The strain penalty beta (mesh.strain_penalty) is raised from 10 by continuation (Newton,
@@ -9,7 +11,9 @@ Two measurements on the band of demos/mobius/mobius.toml (relaxed from the Ritz 
 2. The lowest eigenmodes of the constrained Hessian, with the share of each primal field, for
    the slope variable eta' W = 2 tanh(s) and after a re-solve of the same band with eta' as
    is (mesh.eta_slope = "direct").  A mode living in s alone is the parametrization's
-   degeneracy (d tanh/ds -> 0 where |eta' W| -> 2), not a physical softening.
+   degeneracy (d tanh/ds -> 0 where |eta' W| -> 2), not a physical softening.  The direct
+   band is then widened by Newton for a fixed time (4 min): how far it gets, and the
+   striction margin min(1 - |eta' W|/2) left.
 
 Printed and written to benchmarks/results/mobius_penalty.json.
 
@@ -74,6 +78,31 @@ soft["direct"] = {"converged": bool(ok), "newton_iterations": its, "residual": r
                   **(state(fd, sd, Sampler(fd), direct_scene) if ok else {}),
                   "modes": modes(sd) if ok else []}
 print("lowest modes:", soft, flush=True)
+
+
+def widen(fm, solver, budget_s=240.0, first=0.01):
+    """Natural width continuation by Newton with step halving/growth, for budget_s seconds."""
+    L, t0 = fm.length, time.perf_counter()
+    W = float(fm.c["ribbon.width"].value)
+    dW, steps = first * L, 0
+    while time.perf_counter() - t0 < budget_s and dW > 1e-6 * L:
+        saved = fm.u.x.array.copy()
+        fm.set_boundary_values({"ribbon.width": W + dW})
+        ok, its, _, _ = solver.solve()
+        if ok:
+            W, steps = W + dW, steps + 1
+            dW *= 1.3 if its <= 8 else 1.0
+        else:
+            fm.u.x.array[:] = saved
+            fm.set_boundary_values({"ribbon.width": W})
+            dW *= 0.5
+    return {"width_over_length_reached": W / L, "steps": steps, "last_step_over_L": dW / L,
+            "striction_margin": solver.striction_margin(), "budget_s": budget_s}
+
+
+if soft["direct"]["converged"]:  # how far eta' itself gets along the width in a fixed time
+    soft["direct"]["widening"] = widen(fd, sd)
+    print("direct eta', width continuation:", soft["direct"]["widening"], flush=True)
 
 for beta in betas:
     t1 = time.perf_counter()

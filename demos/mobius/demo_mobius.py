@@ -145,8 +145,8 @@ if MPI.COMM_WORLD.rank == 0:
 # $\eta$ is valid; an $L^2$ projection of it had let $|\eta' W|$ reach 2.08 there.
 #
 # Newton alone cannot follow a width increment from the flat point; relaxing the failed
-# steps carries the band to $W/L \approx 0.064$, and then the linear solves fail (MUMPS
-# reports the matrix singular).  The lowest eigenvalue of the constrained Hessian falls on
+# steps carries the band to $W/L \approx 0.064$, and then the linear solve fails (PETSc
+# error 56 from the LU factorization).  The lowest eigenvalue of the constrained Hessian falls on
 # the way (table above), but we do not read that as the band losing stability.
 # `benchmarks/mobius_penalty.py` prints the field shares of the lowest modes at
 # $W/L = 1/30$: the lowest one lives mostly (78 %) in the slope variable $s$.
@@ -154,14 +154,15 @@ if MPI.COMM_WORLD.rank == 0:
 # striction line off the ribbon also makes the Jacobian degenerate.  The same band re-solved
 # with $\eta'$ itself as the unknown (`mesh.eta_slope = "direct"`, 6 Newton steps) has no
 # such mode: its lowest modes are frame modes.  But there Newton creeps along the width,
-# because the discrete solution sits against $|\eta' W| = 2$ at an element end and the line
-# search only takes tiny steps.  Neither parametrization gets to $W/L = 0.4$ on this mesh,
-# and whether the branch stays stable beyond 0.064 is still open.  The run stops, says why,
+# because the discrete solution closes in on $|\eta' W| = 2$ and the line search only takes
+# tiny steps (the same benchmark prints how far it gets in a fixed time, and the margin
+# left).  Neither parametrization gets to $W/L = 0.4$ on this mesh, and whether the branch
+# stays stable beyond 0.064 is still open.  The run stops, says why,
 # and keeps every band computed.
 #
 # The energy is not converged either.  The same benchmark raises the strain penalty $\beta$
 # at fixed mesh and $U$ climbs with it (18.34 at $\beta = 10$, 18.63 at $\beta = 300$ on 64
-# elements).  So the frame rotation that the DG strains do not see, all of it next to the
-# flat point, lowers $U$ by about 2 %.  Mesh refinement there (`mesh.refine_at`,
+# elements).  So the frame rotation that the DG strains do not see lowers $U$ by at least
+# 1.6 % on this mesh.  Mesh refinement there (`mesh.refine_at`,
 # `mesh.grading`) with a large $\beta$ is what the energy needs, and so far no such start
 # relaxes (`benchmarks/mobius_mesh.py`).
