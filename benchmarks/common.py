@@ -1,10 +1,10 @@
-"""What the benchmark scripts share: the fitted convergence rate and the JSON record."""
+"""What the benchmark scripts share: the fitted rate, the JSON record, and the relaxed Möbius band."""
 import json
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["record_rate", "write_results"]
+__all__ = ["band_state", "record_rate", "relaxed_mobius", "write_results"]
 
 
 def record_rate(rows, error_key, label):
@@ -23,3 +23,31 @@ def write_results(path, data):
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2))
     print(f"written {path}")
+
+
+MOBIUS_SCENE = Path(__file__).resolve().parents[1] / "demos" / "mobius" / "mobius.toml"
+MOBIUS_QUICK = ["load.steps=1", "load.max_retries=0", "load.relax=false",
+                "output.stability=false"]
+
+
+def relaxed_mobius(overrides=()):
+    """The Simulation of demos/mobius/mobius.toml relaxed at its first width (no width steps
+    kept: the one attempted step may fail, and the relaxed start is what remains)."""
+    from fem_ribbon.scene import load_scene
+    from fem_ribbon.simulation import run
+    from fem_ribbon.solver import SolveFailure
+    try:
+        return run(load_scene(MOBIUS_SCENE, MOBIUS_QUICK + list(overrides)), None,
+                   report=lambda *a: None)
+    except SolveFailure as failure:
+        return failure.simulation
+
+
+def band_state(fm, solver, sampler):
+    """U = 2E/(DW), Tw, Lk, unresolved rotation and max |eta' W| of a ribbon's current state."""
+    from fem_ribbon.observables import observe
+    obs = observe(sampler, ["energy", "linking"], fm.scene)
+    return {"energy_normalized": 2.0 * sampler.energy() / fm.current_stiffness(),
+            "twist": obs["twist"], "linking_number": obs["linking_number"],
+            "unresolved_rotation": sampler.unresolved_rotation(),
+            "max_abs_eta_prime_w": 2.0 * (1.0 - solver.striction_margin())}

@@ -22,28 +22,20 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from common import write_results
+from common import MOBIUS_QUICK, MOBIUS_SCENE, band_state, relaxed_mobius, write_results
 from fem_ribbon.formulation import Formulation
-from fem_ribbon.observables import Sampler, observe
+from fem_ribbon.observables import Sampler
 from fem_ribbon.relaxation import relax
 from fem_ribbon.scene import load_scene
-from fem_ribbon.simulation import run
-from fem_ribbon.solver import NonlinearSolver, SolveFailure
+from fem_ribbon.solver import NonlinearSolver
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENE = ROOT / "demos" / "mobius" / "mobius.toml"
-QUICK = ["load.steps=1", "load.max_retries=0", "load.relax=false", "output.stability=false"]
 meshes = [int(n) for n in (sys.argv[1] if len(sys.argv) > 1 else "64,128").split(",")]
 
 
 def record(n, fm, solver, sampler, converged, steps, message, t0):
-    obs = observe(sampler, ["energy", "linking"], fm.scene)
     return {"elements": n, "degree": fm.degree, "equilibrium": bool(converged),
-            "relaxation_steps": steps, "message": message,
-            "energy_normalized": 2.0 * sampler.energy() / fm.current_stiffness(),
-            "twist": obs["twist"], "linking_number": obs["linking_number"],
-            "max_abs_eta_prime_w": 2.0 * (1.0 - solver.striction_margin()),
-            "unresolved_rotation": sampler.unresolved_rotation(),
+            "relaxation_steps": steps, "message": message, **band_state(fm, solver, sampler),
             "wall_time_s": time.perf_counter() - t0}
 
 
@@ -51,15 +43,12 @@ rows, previous = [], None
 for n in meshes:
     t0 = time.perf_counter()
     if previous is None:
-        try:
-            sim = run(load_scene(SCENE, QUICK + [f"mesh.elements={n}"]), None, report=lambda *a: None)
-        except SolveFailure as failure:  # the one width step may fail: the relaxed start is kept
-            sim = failure.simulation
+        sim = relaxed_mobius([f"mesh.elements={n}"])
         r = sim.summary["start"]["relaxation"]
         fm, solver, sampler = sim.formulation, sim.solver, sim.sampler
         row = record(n, fm, solver, sampler, r["converged"], r["steps"], r["message"], t0)
     else:
-        scene = load_scene(SCENE, QUICK + [f"mesh.elements={n}"])
+        scene = load_scene(MOBIUS_SCENE, MOBIUS_QUICK + [f"mesh.elements={n}"])
         fm = Formulation(scene, MPI.COMM_WORLD)
         fm.interpolate_from(previous)
         fm.project_strains()

@@ -26,28 +26,16 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from common import write_results
+from common import MOBIUS_QUICK, MOBIUS_SCENE, band_state, relaxed_mobius, write_results
 from fem_ribbon.formulation import Formulation
-from fem_ribbon.observables import Sampler, observe
+from fem_ribbon.observables import Sampler
 from fem_ribbon.relaxation import relax
 from fem_ribbon.scene import load_scene
-from fem_ribbon.simulation import run
-from fem_ribbon.solver import NonlinearSolver, SolveFailure
+from fem_ribbon.solver import NonlinearSolver
 from fem_ribbon.stability import constrained_hessian_modes
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENE = ROOT / "demos" / "mobius" / "mobius.toml"
-QUICK = ["load.steps=1", "load.max_retries=0", "load.relax=false", "output.stability=false"]
 betas = [float(b) for b in (sys.argv[1] if len(sys.argv) > 1 else "30,100,300").split(",")]
-
-
-def state(fm, solver, sampler, scene):
-    """U, Tw, Lk, unresolved rotation and max |eta' W| of the current state."""
-    obs = observe(sampler, ["energy", "linking"], scene)
-    return {"energy_normalized": 2.0 * sampler.energy() / fm.current_stiffness(),
-            "twist": obs["twist"], "linking_number": obs["linking_number"],
-            "unresolved_rotation": sampler.unresolved_rotation(),
-            "max_abs_eta_prime_w": 2.0 * (1.0 - solver.striction_margin())}
 
 
 def modes(solver, count=3):
@@ -57,25 +45,22 @@ def modes(solver, count=3):
 
 
 t0 = time.perf_counter()
-try:
-    sim = run(load_scene(SCENE, QUICK), None, report=lambda *a: None)
-except SolveFailure as failure:  # the one width step may fail: the relaxed start is kept
-    sim = failure.simulation
+sim = relaxed_mobius()
 fm, solver, sampler, scene = sim.formulation, sim.solver, sim.sampler, sim.formulation.scene
 beta0 = scene.data["mesh"]["strain_penalty"]
 rows = [dict(beta=beta0, how="relaxed from the Ritz start", wall_time_s=time.perf_counter() - t0,
-             **state(fm, solver, sampler, scene))]
+             **band_state(fm, solver, sampler))]
 print(rows[-1], flush=True)
 soft = {"tanh": modes(solver)}
 
 # the same band with eta' itself as the slope unknown: a Newton polish from the tanh state
-direct_scene = load_scene(SCENE, QUICK + ["mesh.eta_slope=direct"])
+direct_scene = load_scene(MOBIUS_SCENE, MOBIUS_QUICK + ["mesh.eta_slope=direct"])
 fd = Formulation(direct_scene, MPI.COMM_WORLD)
 fd.interpolate_from(fm)
 sd = NonlinearSolver(fd, "direct_", direct_scene.data["solver"]["options"])
 ok, its, res, _ = sd.solve()
 soft["direct"] = {"converged": bool(ok), "newton_iterations": its, "residual": res,
-                  **(state(fd, sd, Sampler(fd), direct_scene) if ok else {}),
+                  **(band_state(fd, sd, Sampler(fd)) if ok else {}),
                   "modes": modes(sd) if ok else []}
 print("lowest modes:", soft, flush=True)
 
@@ -118,7 +103,7 @@ for beta in betas:
         print(f"beta = {beta:g}: no equilibrium reached; stopping", flush=True)
         break
     rows.append(dict(beta=beta, how=how, wall_time_s=time.perf_counter() - t1,
-                     **state(fm, solver, sampler, scene)))
+                     **band_state(fm, solver, sampler)))
     print(rows[-1], flush=True)
 
 U = np.array([r["energy_normalized"] for r in rows])

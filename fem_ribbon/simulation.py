@@ -15,9 +15,8 @@ from .results.summary import write_summary
 from .results.plots import plot_observables, write_table
 from .results.xdmf import XDMFWriter
 from .relaxation import relax
-from .scene import snapshot_fractions
+from .scene import ramp_values, snapshot_fractions
 from .starts import set_start
-from .scene import ramp_values
 from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path
 
 __all__ = ["Simulation", "run"]

@@ -61,7 +61,8 @@ class NonlinearSolver:
             pts, _ = basix.make_quadrature(basix.CellType.interval, formulation.quadrature_degree)
             pts = np.concatenate([pts, [[0.0], [1.0]]])  # the nodes too: outputs live there
             self._domain_expr = fem.Expression(formulation.striction_margin(), pts)
-        # with the slope variable s every state is inside the domain: nothing to check
+        # with the slope variable s the energy is finite for every state: no Inf residual is
+        # needed (the margin, from eta, is still reported)
         self.check_domain = self._domain_expr is not None and not formulation.slope_variable
         self.jit_time = time.perf_counter() - t0
         self.b = compat.create_vector(self.F_form)

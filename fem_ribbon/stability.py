@@ -38,7 +38,7 @@ def constrained_hessian_modes(solver, count=8):
     """
     fm = solver.fm
     if fm.comm.size > 1:
-        raise RuntimeError("constrained_hessian_eigenvalues runs on one rank")
+        raise RuntimeError("the constrained Hessian check runs on one rank")
     A = compat.create_matrix(solver.J_form)  # not solver.A: convert() below works in place
     solver._J(None, fm.u.vector, A, A)
     J = A.convert("dense").getDenseArray().copy()  # a view of A otherwise
