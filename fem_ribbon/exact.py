@@ -1,10 +1,11 @@
 """Closed-form solutions used as independent truth: the planar elastica and uniform helices."""
 import numpy as np
-from scipy.special import ellipe, ellipk
+from scipy.optimize import brentq
+from scipy.special import ellipe, ellipk, elliprd, elliprf
 
 from . import kinematics as kin
 
-__all__ = ["elastica_pinned", "helix_frame", "ribbon_helix_wrench", "rod_helix_wrench"]
+__all__ = ["elastica_cantilever", "elastica_pinned", "helix_frame", "ribbon_helix_wrench", "rod_helix_wrench"]
 
 
 def elastica_pinned(alpha):
@@ -17,6 +18,54 @@ def elastica_pinned(alpha):
     K, E = ellipk(m), ellipe(m)
     return {"P_over_PE": (2.0 * K / np.pi) ** 2, "Delta_over_L": 2.0 * (1.0 - E / K),
             "deflection_over_L": k / K}
+
+
+def _cantilever_moduli(alpha):
+    """sin α, ρ = 1 − sin α (without cancellation), t = ρ/(1 + sin α), s = sin ψ1 for tip angle α."""
+    sigma = np.sin(alpha)
+    rho = 2.0 * np.sin(0.25 * np.pi - 0.5 * alpha) ** 2
+    return sigma, rho, rho / (1.0 + sigma), np.sqrt(sigma / (1.0 + sigma))
+
+
+def _cantilever_tip_angle(load):
+    """θ(L) in (0, π/2) from load = 2 s² R_F(t, 1, ρ)² by brentq."""
+    def residual(alpha):
+        _, rho, t, s = _cantilever_moduli(alpha)
+        return 2.0 * s**2 * elliprf(t, 1.0, rho) ** 2 - load
+
+    top = np.nextafter(0.5 * np.pi, 0.0)
+    if residual(top) < 0.0:
+        raise ValueError(f"load {load} too large: θ(L) is π/2 to double precision (load ≲ 1386)")
+    return brentq(residual, 0.0, top, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=200)
+
+
+def elastica_cantilever(load):
+    """Cantilever elastica, clamped at S=0, dead tip force P ⟂ the undeformed axis: tip, angle, energy.
+
+    load = P L²/B ≥ 0 (P [N], L [m], B [N m²]); B θ'' + P cos θ = 0, θ(0) = 0, θ'(L) = 0. Returns the
+    tip (x, z)/L from the clamp, tip_angle α = θ(L) [rad], E L/B with E = ∫ B θ'²/2 dS [J], M(0)/(P L).
+    θ'² = 2(P/B)(sin α − sin θ); 1 + sin θ = 2k² sin²φ, k² = (1 + sin α)/2, sin φ0 = 1/√(1 + sin α):
+    √load = K(k) − F(φ0, k); x/L = √(2 sin α/load) = B θ'(0)/(P L) = M(0)/(P L);
+    z/L = 1 − 2[E(k) − E(φ0, k)]/√load; E L/B = 2 load (k² − 1) + 2 √load [E(k) − E(φ0, k)].
+    Those differences cancel at small load, so they are evaluated over ψ = π/2 − φ ∈ [0, ψ1],
+    tan²ψ1 = sin α, in Carlson form: with ρ = 1 − sin α, t = ρ/(1 + sin α), s = sin ψ1,
+    √load = √2 s R_F(t, 1, ρ) (α by brentq), G = ∫₀^ψ1 sin²ψ/√(1 − k² cos²ψ) dψ = (√2/3) s³ ρ R_D(t, 1, ρ),
+    z/L = sin α − (1 + sin α) G/√load, E L/B = (1 + sin α) √load G.
+    """
+    load = float(load)
+    if load < 0.0:
+        raise ValueError(f"load must be >= 0, got {load}")
+    if load == 0.0:
+        return {"tip_x_over_L": 1.0, "tip_z_over_L": 0.0, "tip_angle": 0.0,
+                "energy_normalized": 0.0, "root_moment_normalized": 1.0}
+    alpha = _cantilever_tip_angle(load)
+    sigma, rho, t, s = _cantilever_moduli(alpha)
+    root = np.sqrt(load)
+    G = np.sqrt(2.0) / 3.0 * s**3 * rho * elliprd(t, 1.0, rho)
+    x = np.sqrt(2.0 * sigma) / root
+    return {"tip_x_over_L": float(x), "tip_z_over_L": float(sigma - (1.0 + sigma) * G / root),
+            "tip_angle": float(alpha), "energy_normalized": float((1.0 + sigma) * root * G),
+            "root_moment_normalized": float(x)}
 
 
 def helix_frame(omega, S):
