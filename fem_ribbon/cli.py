@@ -78,4 +78,7 @@ def main(argv=None):
         run(scene, Path(args.out), petsc_options=petsc)
     except SolveFailure:
         return 1
+    except SceneError as e:  # solver.options that PETSc refuses
+        print(f"fem-ribbon: invalid scene: {e}", file=sys.stderr)
+        return 2
     return 0

@@ -182,35 +182,83 @@ def _merge(defaults, given, where):
             _err(path, f"unknown key; valid keys here: {valid}")
         if isinstance(defaults[key], dict) and defaults[key] and key not in ("options",):
             if not isinstance(value, dict):
-                _err(path, "must be a table")
+                _err(path, f"must be a table of keys ({', '.join(defaults[key])}), got {value!r}")
             out[key] = _merge(defaults[key], value, path)
         else:
             out[key] = copy.deepcopy(value)
     return out
 
 
-def _number(key, value, low=-math.inf, high=math.inf, low_open=False, high_open=False):
+def _number(key, value, low=-math.inf, high=math.inf, low_open=False, high_open=False, bound=""):
+    """`value` as a float if it is a finite number in the interval, else a SceneError.
+
+    `bound` names the key a bound comes from, e.g. 'ribbon.length', for the message."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         _err(key, f"must be a finite number, got {value!r}")
     bad_low = value <= low if low_open else value < low
     bad_high = value >= high if high_open else value > high
     if bad_low or bad_high:
-        lo = ("(" if low_open else "[") + f"{low:g}"
-        hi = f"{high:g}" + (")" if high_open else "]")
-        _err(key, f"must lie in {lo}, {hi}, got {value!r}")
+        lo = ("(" if low_open or low == -math.inf else "[") + f"{low:g}"
+        hi = f"{high:g}" + (")" if high_open or high == math.inf else "]")
+        _err(key, f"must lie in {lo}, {hi}{f' ({bound})' if bound else ''}, got {value!r}")
     return float(value)
 
 
+def _integer(key, value, low, high):
+    """`value` as an int if it is a whole number in [low, high], else a SceneError."""
+    v = _number(key, value, low, high)
+    if v != int(v):
+        _err(key, f"must be a whole number in [{low:g}, {high:g}], got {value!r}")
+    return int(v)
+
+
 def _vector(key, value, n=3, unit=False):
+    """`value` as a list of n finite floats (normalized if `unit`), else a SceneError."""
     if not isinstance(value, (list, tuple)) or len(value) != n:
         _err(key, f"must be a list of {n} numbers, got {value!r}")
     v = [_number(f"{key}[{i}]", c) for i, c in enumerate(value)]
     if unit:
-        norm = math.sqrt(sum(c * c for c in v))
+        norm = math.hypot(*v)  # no overflow of the squares
         if norm == 0.0:
             _err(key, "must be a non-zero vector")
         v = [c / norm for c in v]
     return v
+
+
+def _list(key, value):
+    """`value` if it is a list (a TOML array), else a SceneError."""
+    if not isinstance(value, (list, tuple)):
+        _err(key, f"must be a list, got {value!r}")
+    return list(value)
+
+
+def _bool(key, value):
+    """`value` if it is true or false, else a SceneError."""
+    if not isinstance(value, bool):
+        _err(key, f"must be true or false, got {value!r}")
+    return value
+
+
+# Derived scales (L, D W or B1, stiffness/L^2, stiffness/L, W/L) must lie in [1/ROOM, ROOM] and
+# dimensionless loads (F L^2/stiffness, M L/stiffness, K L, ...) below ROOM: the solve forms
+# their squares and products, which must stay finite and non-zero.  Every physical scene is
+# decades inside (L from 1e-6 to 1e3 m and D from 1e-12 to 1e9 N m give scales of 1e-30..1e30).
+ROOM = 1e150
+
+
+def _scale(key, value, what):
+    """`value`, a positive derived scale, if it lies in [1/ROOM, ROOM], else a SceneError."""
+    if not 1.0 / ROOM <= value <= ROOM:  # nan fails too
+        _err(key, f"{what} = {value:g} must lie in [{1 / ROOM:g}, {ROOM:g}] for the solve "
+                  "to stay in floating-point range; change this value (or rescale the units)")
+    return value
+
+
+def _ratio(key, values, scale, what):
+    """Refuse `values` (numbers) whose largest magnitude over `scale` exceeds ROOM."""
+    r = max((abs(v) for v in values), default=0.0) / scale
+    if not r <= ROOM:
+        _err(key, f"{what} = {r:g} must be at most {ROOM:g}; reduce this value")
 
 
 def _resolve_end(name, given, model, closed=False):
@@ -225,10 +273,14 @@ def _resolve_end(name, given, model, closed=False):
         d[key] = _vector(f"{name}.{key}", d[key], unit=True)
     d["rotation_angle"] = _number(f"{name}.rotation_angle", d["rotation_angle"])
     supported = d["type"] != "free"
-    if supported and (any(given.get("force", [0])) or any(given.get("moment", [0]))):
-        _err(f"{name}.force", f"a {d['type']} end takes its reaction; loads go on a free end")
-    if not supported and (any(given.get("displacement", [0])) or "rotation_angle" in given):
-        _err(f"{name}.displacement", "a free end cannot have a prescribed displacement or rotation")
+    for key in ("force", "moment"):
+        if supported and any(d[key]):
+            _err(f"{name}.{key}", f"a {d['type']} end ({name}.type) takes its reaction; "
+                                  f"loads go on a free end")
+    for key in ("displacement", "rotation_angle"):
+        if not supported and key in given and (key == "rotation_angle" or any(d[key])):
+            _err(f"{name}.{key}", f"a free end ({name}.type) cannot have a prescribed displacement "
+                                  "or rotation; clamp or pin it")
     if closed and d["eta"] is not None and "eta" in given and given["eta"] != "natural":
         _err(f"{name}.eta", "a closed ribbon has no end edge: eta is continuous across the seam")
     if d["eta"] is None and closed:
@@ -244,58 +296,112 @@ def _resolve_end(name, given, model, closed=False):
 
 def _check_ribbon(d):
     r = d["ribbon"]
-    r["length"] = _number("ribbon.length", r["length"], 0.0, low_open=True)
-    L = r["length"]
+    r["length"] = L = _scale("ribbon.length", _number("ribbon.length", r["length"], 0.0,
+                                                      low_open=True), "L")
     r["poisson_ratio"] = _number("ribbon.poisson_ratio", r["poisson_ratio"], -1.0, 0.5, True)
     if r["bending_modulus"] is None:
         if r["youngs_modulus"] is not None or r["thickness"] is not None:
-            Y = _number("ribbon.youngs_modulus", r["youngs_modulus"] if r["youngs_modulus"] is not None
-                        else -1.0, 0.0, low_open=True)
-            h = _number("ribbon.thickness", r["thickness"] if r["thickness"] is not None else -1.0,
-                        0.0, low_open=True)
-            r["bending_modulus"] = Y * h**3 / (12.0 * (1.0 - r["poisson_ratio"] ** 2))
+            Y, h = (r[k] if r[k] is None else _number(f"ribbon.{k}", r[k], 0.0, low_open=True)
+                    for k in ("youngs_modulus", "thickness"))
+            for key, value, other in (("youngs_modulus", Y, "thickness"),
+                                      ("thickness", h, "youngs_modulus")):
+                if value is None:
+                    _err(f"ribbon.{key}", f"needed with ribbon.{other} (D = Y h^3 / (12 (1 - "
+                                          "nu^2))); give both, or ribbon.bending_modulus alone")
+            r["bending_modulus"] = _scale("ribbon.thickness", Y * h * h * h / (
+                12.0 * (1.0 - r["poisson_ratio"] ** 2)), f"with ribbon.youngs_modulus = {Y:g}, "
+                                                        "D = Y h^3 / (12 (1 - nu^2))")
         else:
             r["bending_modulus"] = 1.0
     elif r["youngs_modulus"] is not None or r["thickness"] is not None:
         _err("ribbon.bending_modulus", "give either bending_modulus or youngs_modulus+thickness")
-    r["bending_modulus"] = _number("ribbon.bending_modulus", r["bending_modulus"], 0.0,
-                                   low_open=True)
+    r["bending_modulus"] = _scale("ribbon.bending_modulus", _number(
+        "ribbon.bending_modulus", r["bending_modulus"], 0.0, low_open=True), "D")
     r["natural_curvature"] = _vector("ribbon.natural_curvature", r["natural_curvature"])
     if d["model"] != "rod":
-        r["width"] = _number("ribbon.width", r["width"], 0.0, L, True, True)
+        r["width"] = _width("ribbon.width", r["width"], r)
         kg = _number("ribbon.geodesic_curvature", r["geodesic_curvature"])
         if abs(kg) * r["width"] / 2.0 >= 1.0:
             _err("ribbon.geodesic_curvature",
                  f"|kappa_g| W / 2 must be < 1 (inner edge radius > 0), got {abs(kg) * r['width'] / 2:g}")
         r["geodesic_curvature"] = kg
+    else:  # unused by the rod model, kept in the resolved scene
+        r["width"] = _number("ribbon.width", r["width"])
+        r["geodesic_curvature"] = _number("ribbon.geodesic_curvature", r["geodesic_curvature"])
     rod = d["rod"]
     rod["bending_stiffness"] = [_number(f"rod.bending_stiffness[{i}]", b, 0.0, low_open=True)
                                 for i, b in enumerate(_vector("rod.bending_stiffness",
                                                               rod["bending_stiffness"], 2))]
     rod["twisting_stiffness"] = _number("rod.twisting_stiffness", rod["twisting_stiffness"], 0.0,
                                         low_open=True)
+    for i, b in enumerate(rod["bending_stiffness"]):
+        _scale(f"rod.bending_stiffness[{i}]", b, f"B{i + 1}")
+    _scale("rod.twisting_stiffness", rod["twisting_stiffness"], "C")
     rod["natural_strains"] = _vector("rod.natural_strains", rod["natural_strains"])
+
+
+def _width(key, W, r):
+    """A width W in (0, L) whose W/L and D W are in floating-point range, else a SceneError."""
+    L = r["length"]
+    W = _number(key, W, 0.0, L, True, True, bound="0 < W < ribbon.length")
+    _scale(key, W / L, "W / L")
+    _scale(key, r["bending_modulus"] * W, "the stiffness D W")
+    return W
+
+
+def _stiffness(d):
+    """D W (ribbon) or B1 (rod) [N m^2]: the stiffness the loads are measured by."""
+    if d["model"] == "rod":
+        return d["rod"]["bending_stiffness"][0]
+    return d["ribbon"]["bending_modulus"] * d["ribbon"]["width"]
+
+
+def _check_scales(d):
+    """The force and moment scales, and the dimensionless loads, natural strains and ramped
+    values: F L^2/stiffness, M L/stiffness, u/L, K L."""
+    L, S = d["ribbon"]["length"], _stiffness(d)
+    label = "B1" if d["model"] == "rod" else "D W"
+    _scale("ribbon.length", S / L / L, f"the force scale {label} / L^2")
+    _scale("ribbon.length", S / L, f"the moment scale {label} / L")
+    scales = {"displacement": (L, "|u| / L"), "force": (S / L / L, "|F| L^2 / stiffness"),
+              "moment": (S / L, "|M| L / stiffness"), "natural_curvature": (1.0 / L, "|K^r| L"),
+              "natural_strains": (1.0 / L, "|omega^r| L")}
+    for name in ("start", "end"):
+        for key in ("displacement", "force", "moment"):
+            _ratio(f"{name}.{key}", d[name][key], *scales[key])
+    for section, key in (("ribbon", "natural_curvature"), ("rod", "natural_strains")):
+        _ratio(f"{section}.{key}", d[section][key], *scales[key])
+    for i, r in enumerate(d["load"]["ramp"]):
+        kind = r["parameter"].split(".")[1]
+        for key in ("start", "stop"):
+            if kind in scales:
+                _ratio(f"load.ramp[{i}].{key}", r[key], *scales[kind])
 
 
 def _check_load(d):
     load = d["load"]
-    load["steps"] = int(_number("load.steps", load["steps"], 1, 100000))
-    load["max_retries"] = int(_number("load.max_retries", load["max_retries"], 0, 50))
+    load["steps"] = _integer("load.steps", load["steps"], 1, 100000)
+    load["max_retries"] = _integer("load.max_retries", load["max_retries"], 0, 50)
     for key in ("adaptive", "relax"):
-        if not isinstance(load[key], bool):
-            _err(f"load.{key}", "must be true or false")
+        _bool(f"load.{key}", load[key])
     ramps = []
-    for i, r in enumerate(load["ramp"]):
+    for i, r in enumerate(_list("load.ramp", load["ramp"])):
         key = f"load.ramp[{i}]"
         if not isinstance(r, dict) or set(r) != {"parameter", "start", "stop"}:
             _err(key, "must be a table with exactly: parameter, start, stop")
         p = r["parameter"]
-        if p not in RAMPABLE:
+        if not isinstance(p, str) or p not in RAMPABLE:
             _err(f"{key}.parameter", f"must be one of {', '.join(RAMPABLE)}, got {p!r}")
+        section = p.split(".")[0]
+        if section == "end" and d["closure"]["closed"]:
+            _err(f"{key}.parameter", f"{p}: a closed ribbon (closure.closed = true) has no end "
+                                     "to load or move")
+        if section in ("ribbon", "rod") and (section == "rod") != (d["model"] == "rod"):
+            _err(f"{key}.parameter", f"{p} is not a parameter of model = {d['model']!r}")
         n = RAMPABLE[p]
-        start = _vector(f"{key}.start", r["start"] if n > 1 else [r["start"]], n)
-        stop = _vector(f"{key}.stop", r["stop"] if n > 1 else [r["stop"]], n)
-        end_name = p.split(".")[0]
+        start, stop = ([_number(f"{key}.{k}", r[k])] if n == 1 else _vector(f"{key}.{k}", r[k], n)
+                       for k in ("start", "stop"))
+        end_name = section
         if end_name in ("start", "end"):
             etype = d[end_name]["type"]
             kind = p.split(".")[1]
@@ -308,31 +414,27 @@ def _check_load(d):
             if kind == "rotation_angle" and etype == "pinned":
                 _err(f"{key}.parameter", f"{p}: a pinned end turns freely; clamp it to prescribe a rotation")
         if p == "ribbon.width":
-            for v in start + stop:
-                _number(f"{key} (ribbon.width)", v, 0.0, d["ribbon"]["length"], True, True)
+            for k, v in (("start", start[0]), ("stop", stop[0])):
+                _width(f"{key}.{k}", v, d["ribbon"])
         ramps.append({"parameter": p, "start": start, "stop": stop})
     load["ramp"] = ramps
 
 
 def _check_closure(d, ends_given):
     c = d["closure"]
-    if not isinstance(c["closed"], bool):
-        _err("closure.closed", "must be true or false")
-    k = _number("closure.half_turns", c["half_turns"], 0, 20)
-    if k != int(k):
-        _err("closure.half_turns", f"must be a whole number, got {k:g}")
-    c["half_turns"] = int(k)
+    _bool("closure.closed", c["closed"])
+    c["half_turns"] = _integer("closure.half_turns", c["half_turns"], 0, 20)
     if not c["closed"]:
         return
     if d["start"]["type"] != "clamped":
         _err("start.type", "a closed ribbon needs start.type = 'clamped': it fixes the rigid motion")
     if d["end"]["type"] != "free" or ends_given["end"]:
-        _err("end.type", "a closed ribbon's end is set by the closure: leave the [end] table out")
-    if "linking" not in d["output"]["observables"]:
-        d["output"]["observables"] = list(d["output"]["observables"]) + ["linking"]
-    for r in d["load"]["ramp"]:
-        if r["parameter"].startswith("end."):
-            _err("load.ramp", f"{r['parameter']}: a closed ribbon has no free end to load")
+        given = ", ".join(f"end.{k}" for k in ends_given["end"])
+        _err("end.type", f"a closed ribbon's end is set by the closure (closure.closed = true): "
+                         f"leave the [end] table ({given}) out")
+    observables = _list("output.observables", d["output"]["observables"])
+    if "linking" not in observables:
+        d["output"]["observables"] = observables + ["linking"]
 
 
 def _check_supports(d):
@@ -353,18 +455,20 @@ def _check_supports(d):
 
 def _check_mesh(d):
     m = d["mesh"]
-    m["elements"] = int(_number("mesh.elements", m["elements"], 2, 10**6))
-    m["degree"] = int(_number("mesh.degree", m["degree"], 1, 4))
+    m["elements"] = _integer("mesh.elements", m["elements"], 2, 10**6)
+    m["degree"] = _integer("mesh.degree", m["degree"], 1, 4)
     m["strain_penalty"] = _number("mesh.strain_penalty", m["strain_penalty"], 0.0)
+    _ratio("mesh.strain_penalty", [m["strain_penalty"]], 1.0, "beta / stiffness")
     m["grading"] = _number("mesh.grading", m["grading"], 1.0, 4.0)
     if m["refine_at"] is not None:
         m["refine_at"] = _number("mesh.refine_at", m["refine_at"], 0.0, d["ribbon"]["length"],
-                                 True, True)
+                                 True, True, bound="inside the ribbon: 0 < S < ribbon.length")
     if m["eta_slope"] not in ("direct", "tanh", "bounded"):
         _err("mesh.eta_slope", f"must be 'direct', 'tanh' or 'bounded', got {m['eta_slope']!r}")
     if m["eta_slope"] != "direct" and (d["model"] != "wunderlich"
                                        or d["ribbon"]["geodesic_curvature"] != 0.0):
-        _err("mesh.eta_slope", f"{m['eta_slope']!r} is for Wunderlich ribbons with geodesic_curvature = 0")
+        _err("mesh.eta_slope", f"{m['eta_slope']!r} is for Wunderlich ribbons with "
+                               "ribbon.geodesic_curvature = 0")
     m["slope_bound"] = _number("mesh.slope_bound", m["slope_bound"], 0.0, 1.0, True, True)
     i = d["initial"]
     i["perturbation"] = _number("initial.perturbation", i["perturbation"], -math.pi, math.pi)
@@ -374,19 +478,19 @@ def _check_mesh(d):
     if i["shape"] == "mobius" and (d["model"] == "rod" or not d["closure"]["closed"]
                                    or d["closure"]["half_turns"] != 1
                                    or d["ribbon"]["geodesic_curvature"] != 0.0):
-        _err("initial.shape", "'mobius' is the start of a closed, straight ribbon with "
-             "closure.half_turns = 1")
+        _err("initial.shape", "'mobius' is the start of a closed (closure.closed = true), straight "
+             "ribbon with closure.half_turns = 1")
     i["helix_strains"] = _vector("initial.helix_strains", i["helix_strains"])
+    _ratio("initial.helix_strains", i["helix_strains"], 1.0 / d["ribbon"]["length"], "|omega| L")
     if i["shape"] == "helix" and not any(i["helix_strains"]):
         _err("initial.helix_strains", "a helix needs non-zero strains")
     if i["shape"] == "helix" and d["model"] != "rod" and d["ribbon"]["geodesic_curvature"] != 0.0:
         _err("initial.shape", "a helical start needs a straight reference (geodesic_curvature = 0)")
     i["eta"] = _number("initial.eta", i["eta"])
-    if not isinstance(i["relax"], bool):
-        _err("initial.relax", "must be true or false")
+    _bool("initial.relax", i["relax"])
     if i["perturbation_shape"] not in ("cos", "sin"):
         _err("initial.perturbation_shape", f"must be 'cos' or 'sin', got {i['perturbation_shape']!r}")
-    i["perturbation_mode"] = int(_number("initial.perturbation_mode", i["perturbation_mode"], 0, 100))
+    i["perturbation_mode"] = _integer("initial.perturbation_mode", i["perturbation_mode"], 0, 100)
 
 
 def _check_output(d):
@@ -395,25 +499,32 @@ def _check_output(d):
         _err("solver.prefix", "must be letters, digits and underscores, e.g. 'ribbon_'")
     if not isinstance(s["options"], dict):
         _err("solver.options", "must be a table of PETSc options without the leading dash")
-    for k in s["options"]:
-        if not k.split("_")[0] in ("snes", "ksp", "pc", "mat"):
-            _err(f"solver.options.{k}", "PETSc options here start with snes_, ksp_, pc_ or mat_")
+    for k, v in s["options"].items():
+        key = f"solver.options.{k}"
+        if not str(k).split("_")[0] in ("snes", "ksp", "pc", "mat"):
+            _err(key, "PETSc options here start with snes_, ksp_, pc_ or mat_")
+        if not isinstance(v, (str, bool)):
+            if not isinstance(v, (int, float)):
+                _err(key, f"must be a string, a number or true/false, got {v!r}")
+            _number(key, v)
     o = d["output"]
     for k in ("xdmf", "picture", "stability"):
-        if not isinstance(o[k], bool):
-            _err(f"output.{k}", "must be true or false")
-    for name in o["observables"]:
+        _bool(f"output.{k}", o[k])
+    for name in _list("output.observables", o["observables"]):
         if name not in OBSERVABLES:
             _err("output.observables", f"unknown observable {name!r}; valid: {', '.join(OBSERVABLES)}")
     ramps = d["load"]["ramp"]
-    if o["snapshots"]:
+    if _list("output.snapshots", o["snapshots"]):
         if len(ramps) == 0 or len(ramps[0]["start"]) != 1:
             _err("output.snapshots", "needs a scalar ramp: the values are of load.ramp[0].parameter")
         a, b = ramps[0]["start"][0], ramps[0]["stop"][0]
+        lo, hi = min(a, b), max(a, b)
+        o["snapshots"] = [_number(f"output.snapshots[{j}]", v) for j, v in enumerate(o["snapshots"])]
         for v in o["snapshots"]:
-            _number("output.snapshots", v, min(a, b), max(a, b))
-        o["snapshots"] = [float(v) for v in o["snapshots"]]
-    for pair in o["plots"]:
+            if not lo <= v <= hi:
+                _err("output.snapshots", f"{v:g} is not on the path of load.ramp[0]: keep it "
+                                         f"between its start and stop, [{lo:g}, {hi:g}]")
+    for pair in _list("output.plots", o["plots"]):
         if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(k, str) for k in pair)):
             _err("output.plots", f"each plot is [x, y] with two observable names, got {pair!r}")
 
@@ -436,6 +547,7 @@ def scene_from_dict(given, source="<dict>"):
     _check_closure(d, ends)
     _check_supports(d)
     _check_load(d)
+    _check_scales(d)
     _check_mesh(d)
     _check_output(d)
     return Scene(data=d, source=source)

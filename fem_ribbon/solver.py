@@ -15,7 +15,7 @@ import basix
 import dolfinx.fem as fem
 
 from . import compat
-from .scene import ramp_values
+from .scene import SceneError, ramp_values
 
 __all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
            "snes_reason_name"]
@@ -76,7 +76,13 @@ class NonlinearSolver:
         self.snes.setFunction(self._F, self.b)
         self.snes.setJacobian(self._J, self.A)
         self.snes.setMonitor(self._monitor)
-        self.snes.setFromOptions()
+        try:
+            self.snes.setFromOptions()
+        except PETSc.Error as err:  # e.g. snes_rtol = "tight": PETSc printed which one
+            raise SceneError(f"scene parameter 'solver.options': PETSc refused one of "
+                             f"{options or {}} or of the command line's {command_line or {}} "
+                             f"(error {err.ierr}; PETSc's message above names it); give each "
+                             "a value PETSc accepts") from None
         bounds = formulation.variable_bounds()
         if bounds is not None:
             self._bounds = bounds  # kept alive: PETSc holds references to their vectors

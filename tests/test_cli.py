@@ -52,6 +52,15 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path):
     assert not (tmp_path / "summary.json").exists()
 
 
+@pytest.mark.parametrize("setting, key", [
+    ("ribbon.length=1e300", "ribbon.length"),           # L^2 overflowed in the formulation
+    ('solver.options={snes_rtol="tight"}', "solver.options"),  # PETSc refuses it at setup
+])
+def test_unusable_value_exits_2_without_traceback(tmp_path, setting, key):
+    r = cli("run", ELASTICA, "--out", str(tmp_path), "--set", "mesh.elements=8", "--set", setting)
+    assert r.returncode == 2 and key in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
 def test_check_prints_resolved_scene():
     r = cli("check", ELASTICA)
     assert r.returncode == 0 and json.loads(r.stdout)["model"] == "wunderlich"
