@@ -58,6 +58,7 @@ import dolfinx.mesh
 from . import compat, kinematics as kin, ops
 from .energy import ribbon_energy_density, rod_energy_density
 from .geometry import edge_functions, inverse_striction
+from .units import nondimensional, scales_of
 
 __all__ = ["Formulation", "START", "END"]
 
@@ -116,7 +117,11 @@ class Formulation:
     """Mesh, mixed space, Lagrangian, residual, Jacobian and boundary conditions of a scene."""
 
     def __init__(self, scene, comm):
-        self.scene = scene
+        # the solve is dimensionless (fem_ribbon.units): lengths in L, stiffnesses in B; the
+        # twin of a twin is itself, so a formulation's own scene may be passed back in
+        self.scales = scales_of(scene)
+        self.user_scene = scene
+        self.scene = scene = nondimensional(scene, self.scales)
         self.comm = comm
         self.is_ribbon = scene.is_ribbon
         mesh_d = scene.data["mesh"]
@@ -147,6 +152,7 @@ class Formulation:
         self.lagrangian = self._lagrangian()
         self.residual = self._residual()
         self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.W))
+        self.newton_jacobian = self.jacobian + self._eta_shift()
         self._build_bcs()
 
     # -- spaces -----------------------------------------------------------------------------
@@ -218,6 +224,7 @@ class Formulation:
             self.stiffness = rod["bending_stiffness"][0]
         self.c["mesh.strain_penalty"] = C(sc.data["mesh"]["strain_penalty"])
         self.c["relaxation.viscosity"] = C(0.0)  # nu of the proximal term (0: no term)
+        self.c["solver.eta_shift"] = C(0.0)  # mu of the Newton matrix's eta shift (_eta_shift)
         self.anchor = fem.Function(self.W, name="anchor")  # u_k of the proximal term
         for name in ("start", "end"):
             e = sc.end(name)
@@ -346,6 +353,27 @@ class Formulation:
         if self.is_ribbon:
             dist += (self.f["eta"] - a["eta"]) ** 2
         return 0.5 * self.c["relaxation.viscosity"] * self.stiffness / self.length**2 * dist * self.dx
+
+    def _eta_shift(self):
+        """mu ∫ eta_trial eta_test dS: a Levenberg–Marquardt shift of the eta block, for the
+        Newton matrix only (the residual, and so every equilibrium, is untouched).
+
+        Where omega1 = 0 (a flat start, an inflection point, a moment-free end, pure bending
+        turned into pure twist) the ribbon energy does not depend on eta or eta' at all:
+        e ∝ omega1² and the multiplier term lambda_d eta omega1 vanishes with lambda_d = 0.  The
+        generatrix direction of a flat strip is undetermined, so the eta rows of the Jacobian are
+        zero and every Newton matrix from a flat state is singular.  Regularising the energy
+        instead (a small eta'² or eta² term) would move the solution; the shift only changes
+        the step: a flat part keeps the eta it has, and as soon as omega1 ≠ 0 the eta equation
+        takes over.  The solver sets mu ∝ |F| (NonlinearSolver._J), which vanishes at
+        convergence, so Newton keeps its quadratic rate where the eta block is regular
+        (Yamashita and Fukushima's choice for Levenberg–Marquardt).  The rod has no eta.
+        """
+        if not (self.is_ribbon and "eta" in self.index):
+            return 0
+        trial = ufl.split(ufl.TrialFunction(self.W))[self.index["eta"]]
+        shift = self.c["solver.eta_shift"] * self.stiffness / self.length**2
+        return shift * trial * self.v["eta"] * self.dx
 
     def _residual(self):
         F = ufl.derivative(self.lagrangian, self.u, ufl.TestFunction(self.W))

@@ -6,15 +6,19 @@ from mpi4py import MPI
 import dolfinx.fem as fem
 
 from . import compat, exact, kinematics as kin
+from .units import FIELD_DIMENSIONS, ONE
 
 __all__ = ["Sampler", "observe", "linking"]
 
 
 class Sampler:
-    """Evaluates the unknowns and derived fields of a Formulation at arc-length stations."""
+    """Evaluates the unknowns and derived fields of a Formulation at arc-length stations, in the
+    user's units (the formulation itself is dimensionless: fem_ribbon.units)."""
 
     def __init__(self, formulation):
         self.fm = formulation
+        self.scales = formulation.scales
+        self.length = formulation.length * self.scales.length  # L [m]
         self._subs = {n: compat.collapse(formulation.W.sub(i))
                       for n, i in formulation.index.items()}
         self._energy = fem.form(formulation.energy_density * formulation.dx)
@@ -28,11 +32,14 @@ class Sampler:
         return f
 
     def at(self, S, names=("x", "q", "R", "omega", "M", "eta", "lam")):
-        """Dict of arrays (n, ...) at stations S [m]; adds d1, d2, d3 and M_spatial."""
-        S = np.atleast_1d(np.asarray(S, dtype=float))
+        """Dict of arrays (n, ...) at stations S [m], in the user's units; adds d1, d2, d3 and
+        M_spatial."""
+        S = np.atleast_1d(np.asarray(S, dtype=float)) / self.scales.length
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(S, 0.0, self.fm.length)
-        out = {n: compat.eval_at_points(self.field(n), pts) for n in names if n in self._subs}
+        out = {n: compat.eval_at_points(self.field(n), pts)
+               * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE))
+               for n in names if n in self._subs}
         q = out["q"].T
         d = [np.array(kin.rotate(q, e)).T for e in kin.E]
         out["d1"], out["d2"], out["d3"] = d
@@ -47,12 +54,17 @@ class Sampler:
         nodes (the gauge); well below 1 flags a frame that turns fast between nodes (q through
         0 is a hidden 2π turn)."""
         n = self.fm.mesh.topology.index_map(1).size_global
-        q = self.at(np.linspace(0.0, self.fm.length, n * per_element + 1), names=("q",))["q"]
+        q = self.at(np.linspace(0.0, self.length, n * per_element + 1), names=("q",))["q"]
         return float(np.min(np.sum(q**2, axis=1)))
 
     def energy(self):
         """Elastic energy E = ∫ e dS [J]."""
-        return self.fm.comm.allreduce(fem.assemble_scalar(self._energy), op=MPI.SUM)
+        return self.fm.comm.allreduce(fem.assemble_scalar(self._energy), op=MPI.SUM) \
+            * self.scales.energy
+
+    def stiffness(self):
+        """D W at the current width (ribbon) or B1 (rod) [N m²]: the energy normalization."""
+        return self.fm.current_stiffness() * self.scales.stiffness
 
     def unresolved_rotation(self):
         """4∫|q' − ½ q omega|² / ∫|omega|² (≈ ∫|Omega(q) − omega|² / ∫|omega|²): frame rotation
@@ -85,15 +97,14 @@ def _rotation_angle(q):
 
 def observe(sampler, names, scene, solver=None):
     """The scene's observables for the current state, as a flat dict of floats and lists."""
-    fm = sampler.fm
-    L = fm.length
+    L = sampler.length
     ends = sampler.at([0.0, L])
     out = {}
     for name in names:
         if name == "energy":
             E = sampler.energy()
             out["energy"] = E
-            out["energy_normalized"] = 2.0 * E / fm.current_stiffness()  # U = 2E/(D W)
+            out["energy_normalized"] = 2.0 * E / sampler.stiffness()  # U = 2E/(D W)
         elif name == "end_force":
             out["end_force"] = ends["R"][1].tolist()
             out["start_force"] = ends["R"][0].tolist()
@@ -129,7 +140,7 @@ def observe(sampler, names, scene, solver=None):
 def linking(sampler, n):
     """Twist, writhe and linking number of the centre-line framed by d1 (Călugăreanu–White)."""
     from .topology import twist, writhe
-    S = np.linspace(0.0, sampler.fm.length, n)
+    S = np.linspace(0.0, sampler.length, n)
     v = sampler.at(S, names=("x", "q"))
     x = v["x"].copy()
     x[-1] = x[0]  # closed to solver tolerance; make it exact for the Gauss integral
@@ -140,7 +151,7 @@ def linking(sampler, n):
 def symmetry(sampler, n):
     """Best two-fold rotation S -> S0 − S of the centre-line: misfit [m], angle [rad], S0 [m]."""
     from .symmetry import two_fold_symmetry
-    S = np.linspace(0.0, sampler.fm.length, n)
+    S = np.linspace(0.0, sampler.length, n)
     sym = two_fold_symmetry(sampler.at(S, names=("x", "q"))["x"], S)
     return {"symmetry_misfit": sym["misfit"], "symmetry_angle": sym["angle"],
             "symmetry_S0": sym["S0"]}
@@ -148,10 +159,9 @@ def symmetry(sampler, n):
 
 def _elastica(sampler, ends, L):
     """Pinned–pinned planar elastica in the (e_x, e_z) plane, beside its closed form."""
-    fm = sampler.fm
     alpha = abs(2.0 * np.arctan2(ends["q"][0][2], ends["q"][0][0]))
     P = -ends["R"][0][0]
-    P_E = np.pi**2 * fm.stiffness / L**2
+    P_E = np.pi**2 * sampler.stiffness() / L**2
     Delta = L - (ends["x"][1][0] - ends["x"][0][0])
     w_mid = abs(sampler.at([0.5 * L])["x"][0][2])
     ref = exact.elastica_pinned(alpha)

@@ -278,7 +278,7 @@ def _resolve_end(name, given, model, closed=False):
             _err(f"{name}.{key}", f"a {d['type']} end ({name}.type) takes its reaction; "
                                   f"loads go on a free end")
     for key in ("displacement", "rotation_angle"):
-        if not supported and key in given and (key == "rotation_angle" or any(d[key])):
+        if not supported and (d[key] != 0.0 if key == "rotation_angle" else any(d[key])):
             _err(f"{name}.{key}", f"a free end ({name}.type) cannot have a prescribed displacement "
                                   "or rotation; clamp or pin it")
     if closed and d["eta"] is not None and "eta" in given and given["eta"] != "natural":

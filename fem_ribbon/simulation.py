@@ -18,6 +18,7 @@ from .relaxation import relax
 from .scene import ramp_values, snapshot_fractions
 from .starts import set_start
 from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path
+from .units import DIMENSIONS, ONE
 from .stability import EIGENVALUES, constrained_hessian_eigenvalues, leave_saddles, stability_record
 
 __all__ = ["Simulation", "run"]
@@ -50,6 +51,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     say = _say(comm, report)
     t_start = time.perf_counter()
     fm = Formulation(scene, comm)
+    solve_scene = fm.scene  # dimensionless (fem_ribbon.units): the load path runs on it
     start_info = (initial or set_start)(fm) or {}
     solver = NonlinearSolver(fm, scene.data["solver"]["prefix"], scene.data["solver"]["options"],
                              petsc_options)
@@ -108,7 +110,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
 
     failure, steps, relaxation, first = None, [], None, None
     if scene.data["initial"]["relax"]:
-        fm.set_boundary_values(ramp_values(scene, 0.0))  # relax the start of the path
+        fm.set_boundary_values(ramp_values(solve_scene, 0.0))  # relax the start of the path
         relaxation = relax(fm, solver, sampler.energy, report=say)
         start_info["relaxation"] = dataclasses.asdict(relaxation)
         if not relaxation.converged:
@@ -119,8 +121,8 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
             if stability:
                 polish()  # its eigenvalues serve step 0's record; what it did goes in start_info
                 start_info["saddles_left"], checked["saddles_left"] = checked["saddles_left"], []
-            values = ramp_values(scene, 0.0)
-            first = LoadStep(0, 0.0, {k: np.asarray(v).tolist() for k, v in values.items()},
+            values = ramp_values(solve_scene, 0.0)
+            first = LoadStep(0, 0.0, _user_values(fm, values),
                              0, float(solver.history[-1][1]) if solver.history else 0.0, 0,
                              on_step(values, 0.0))
     if failure is None:
@@ -129,8 +131,9 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
             recover = lambda: relax(fm, solver, sampler.energy, nu_start=1e2,
                                     report=lambda *a: None).converged
         try:
-            steps = run_load_path(fm, solver, scene, on_step, say, stops=stops, recover=recover,
-                                  polish=polish if stability else None)
+            steps = run_load_path(fm, solver, solve_scene, on_step, say, stops=stops,
+                                  recover=recover, polish=polish if stability else None,
+                                  to_user=lambda v: _user_values(fm, v))
         except SolveFailure as err:
             failure, steps = err, err.steps
             say(f"fem_ribbon: FAILED: {err}")
@@ -183,10 +186,16 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
 _STABILITY_KEYS = ("lowest_eigenvalues", "negative", "near_zero")
 
 
+def _user_values(fm, values):
+    """Ramp values of the dimensionless solve, in the user's units, as lists."""
+    return {k: fm.scales.to_user(np.asarray(v).tolist(), DIMENSIONS.get(k, ONE))
+            for k, v in values.items()}
+
+
 def _snapshot(scene, fm, sampler, fields, values, out, say):
     """XDMF and PNG of the current state, named after the ramped parameter's value."""
     r = scene.ramps[0]
-    v = float(np.ravel(values[r.parameter])[0])
+    v = float(np.ravel(_user_values(fm, values)[r.parameter])[0])
     tag = f"{r.parameter.replace('.', '_')}_{v:.6g}"
     files = {}
     fields.update()
@@ -213,7 +222,7 @@ def _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start):
         "converged": failure is None and bool(steps),
         "model": scene.model,
         "energy": energy,
-        "energy_normalized": 2.0 * energy / fm.current_stiffness(),
+        "energy_normalized": 2.0 * energy / sampler.stiffness(),
         "energy_normalization": "2E/(D W)" if fm.is_ribbon else "2E/B1",
         "newton_iterations": int(sum(st.iterations for st in steps)),
         "load_steps": len(steps),
@@ -247,15 +256,16 @@ def render_state(fm, sampler, fields, path, title, n=None):
     """Render the formulation's current state to a PNG (in a child process: VTK + dolfinx)."""
     from .results.render_process import render_ribbon_in_subprocess
     n = n or min(2001, 8 * fm.scene.data["mesh"]["elements"] + 1)
-    S = np.linspace(0.0, fm.length, n)
+    L = sampler.length  # [m]: the sampler and the fields answer in the user's units
+    S = np.linspace(0.0, L, n)
     v = sampler.at(S, names=("x", "q", "eta"))  # the degree-k state, not its P1 copy
     v.update(fields.sample(S, ["energy_density"]))
     if fm.is_ribbon:
         W = float(fm.c["ribbon.width"].value)
-        Vm, Vp = edge_functions(v["eta"], W, fm.kappa_g)
+        Vm, Vp = (L * V for V in edge_functions(v["eta"], W, fm.kappa_g))
         eta = v["eta"]
     else:
-        eta, Vm, Vp = np.zeros(n), -0.01 * fm.length, 0.01 * fm.length
+        eta, Vm, Vp = np.zeros(n), -0.01 * L, 0.01 * L
     if fm.comm.rank == 0:
         render_ribbon_in_subprocess(
             path, {"scalars_name": "energy density e [J/m]", "title": title},

@@ -32,6 +32,10 @@ DEFAULT_OPTIONS = {
 }
 
 
+# cap of the eta shift mu = |F| of a far iterate, in units of the stiffness (fem_ribbon.units)
+ETA_SHIFT_MAX = 1.0
+
+
 def snes_reason_name(reason):
     """Name of a SNESConvergedReason code."""
     for name in dir(PETSc.SNES.ConvergedReason):
@@ -55,7 +59,7 @@ class NonlinearSolver:
         self.fm = formulation
         t0 = time.perf_counter()
         self.F_form = fem.form(formulation.residual)
-        self.J_form = fem.form(formulation.jacobian)
+        self.J_form = fem.form(formulation.newton_jacobian)
         self._domain_expr = None
         if formulation.is_ribbon and formulation.scene.model == "wunderlich":
             pts, _ = basix.make_quadrature(basix.CellType.interval, formulation.quadrature_degree)
@@ -139,6 +143,11 @@ class NonlinearSolver:
         self.assembly_calls += 1
 
     def _J(self, snes, x, J, P):
+        # Newton's matrix carries the eta shift mu = |F| (Formulation._eta_shift; |F| is
+        # dimensionless, see fem_ribbon.units); called without a SNES (the stability check),
+        # it is the true Jacobian
+        shift = min(snes.getFunctionNorm(), ETA_SHIFT_MAX) if snes is not None else 0.0
+        self.fm.c["solver.eta_shift"].value = shift if np.isfinite(shift) else ETA_SHIFT_MAX
         J.zeroEntries()
         compat.assemble_matrix(J, self.J_form, bcs=self.fm.bcs)
         J.assemble()
@@ -180,7 +189,7 @@ class LoadStep:
 
 
 def run_load_path(formulation, solver, scene, observe=None, report=print, stops=(), recover=None,
-                  polish=None):
+                  polish=None, to_user=None):
     """Step the ramped parameters from start to stop; returns the list of LoadStep.
 
     The path lands exactly on every load fraction in `stops` (for snapshots); `observe` is
@@ -188,7 +197,8 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     from the predicted state when Newton fails (e.g. a relaxation); True accepts the step.
     `polish()`, if given, may move a converged state to another equilibrium of the same load
     (e.g. off a saddle) and returns True if it did; the next step then starts without the
-    secant predictor, which would extrapolate that jump.
+    secant predictor, which would extrapolate that jump.  `to_user(values)`, if given, maps the
+    ramp values into the units a LoadStep records (the scene is the formulation's own).
 
     A failed increment is halved (up to load.max_retries times); then SolveFailure is raised
     with the converged steps attached as `.steps`, and the formulation holds the last
@@ -249,8 +259,8 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
             previous = None
         t = t_new
         obs = observe(values, t) if observe else {}
-        steps.append(LoadStep(len(steps) + 1, t, {k: np.asarray(v).tolist() for k, v in values.items()},
-                              its, float(res), retries, obs))
+        recorded = to_user(values) if to_user else {k: np.asarray(v).tolist() for k, v in values.items()}
+        steps.append(LoadStep(len(steps) + 1, t, recorded, its, float(res), retries, obs))
         report(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"
                + "".join(f"  {k} = {_fmt(v)}" for k, v in list(obs.items())[:3]))
         if load["adaptive"] and its <= 4:

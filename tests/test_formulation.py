@@ -17,7 +17,7 @@ def test_interpolate_from_reproduces_nested_fields():
     fine = Formulation(ring_scene("wunderlich", half_turns=1, n=16), MPI.COMM_WORLD)
     fine.interpolate_from(coarse)
     from fem_ribbon.observables import Sampler
-    L = coarse.length
+    L = Sampler(coarse).length  # [m]: the sampler answers in the scene's units
     h = L / 8
     # just left and right of every coarse vertex, and inside the cells
     S = np.concatenate([np.arange(1, 8) * h - 1e-6, np.arange(1, 8) * h + 1e-6,

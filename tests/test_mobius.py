@@ -45,7 +45,7 @@ def test_start_and_band_have_no_hidden_turn(band):
 
 
 def test_closure_holds(band):
-    v = band.sampler.at([0.0, band.formulation.length])
+    v = band.sampler.at([0.0, band.sampler.length])
     assert np.linalg.norm(v["x"][1] - v["x"][0]) < 1e-10
     # d3 continues, d1 and d2 flip: one half-turn about d3
     assert np.linalg.norm(v["d3"][1] - v["d3"][0]) < 1e-10
@@ -61,7 +61,7 @@ def test_topology_and_fenchel(band):
 
 def test_two_fold_symmetry(band):
     first = band.summary["observables"][0]
-    diameter = np.ptp(band.sampler.at(np.linspace(0, band.formulation.length, 65))["x"], axis=0).max()
+    diameter = np.ptp(band.sampler.at(np.linspace(0, band.sampler.length, 65))["x"], axis=0).max()
     assert abs(first["symmetry_angle"] - np.pi) < 1e-3
     # measured misfit 2e-6 [m] (the symmetry centre sits mid-element, see the stability test)
     assert first["symmetry_misfit"] < 1e-4 * diameter, first["symmetry_misfit"] / diameter

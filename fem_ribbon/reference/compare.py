@@ -13,7 +13,7 @@ __all__ = ["bvp_from_simulation"]
 
 def bvp_from_simulation(sim, tol=1e-8, n_guess=401):
     """solve_bvp for the scene of a converged clamped–clamped Wunderlich Simulation."""
-    scene = sim.formulation.scene
+    scene = sim.formulation.user_scene  # the sampler answers in its units
     r, end = scene.ribbon, scene.end("end")
     prm = ClampedEnds(r["length"], r["width"], r["bending_modulus"],
                       tuple(np.array([r["length"], 0.0, 0.0]) + end.displacement),

@@ -5,12 +5,14 @@ import ufl
 import dolfinx.fem as fem
 
 from .. import compat
+from ..units import FIELD_DIMENSIONS, ONE
 
 __all__ = ["OutputFields"]
 
 
 class OutputFields:
-    """P1 fields of the current state: x, displacement, d1 d2 d3, eta, omega, R, M, M2, M3, e."""
+    """P1 fields of the current state in the user's units: x, displacement, d1 d2 d3, eta, omega,
+    R, M, M2, M3, e (the formulation is dimensionless: fem_ribbon.units)."""
 
     def __init__(self, formulation):
         fm = self.fm = formulation
@@ -34,8 +36,10 @@ class OutputFields:
         if fm.is_ribbon:
             exprs["eta"] = (V1, f["eta"])
         self.functions, self._exprs = {}, {}
+        scales = fm.scales
         for name, (V, e) in exprs.items():
             self.functions[name] = fem.Function(V, name=name)
+            e = scales.factor(FIELD_DIMENSIONS.get(name, ONE)) * e
             self._exprs[name] = fem.Expression(e, compat.interpolation_points(V))
         self.update()
 
@@ -45,7 +49,7 @@ class OutputFields:
             self.functions[name].interpolate(e)
 
     def sample(self, S, names):
-        """Dict name -> array at stations S (identical on all ranks)."""
+        """Dict name -> array at stations S [m] (identical on all ranks)."""
         pts = np.zeros((len(S), 3))
-        pts[:, 0] = np.clip(S, 0.0, self.fm.length)
+        pts[:, 0] = np.clip(np.asarray(S) / self.fm.scales.length, 0.0, self.fm.length)
         return {n: compat.eval_at_points(self.functions[n], pts).squeeze() for n in names}

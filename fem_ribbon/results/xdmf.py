@@ -11,7 +11,15 @@ class XDMFWriter:
         self.path = path
         self.fields = fields
         self.file = compat.XDMFFile(fields.fm.comm, str(path), "w")
-        self.file.write_mesh(fields.fm.mesh)
+        # the solve's mesh is S/L in [0, 1]; the file carries S [m].  The function data refer
+        # to this geometry, so it is scaled for the write alone and put back
+        geometry = fields.fm.mesh.geometry.x
+        saved = geometry.copy()
+        try:
+            geometry[:] *= fields.fm.scales.length
+            self.file.write_mesh(fields.fm.mesh)
+        finally:
+            geometry[:] = saved
 
     def write(self, t):
         """Append the current fields at pseudo-time t (the load fraction)."""

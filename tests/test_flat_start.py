@@ -1,0 +1,56 @@
+"""A flat, straight ribbon loaded from rest: no perturbation, no hand-made start.
+
+Where omega1 = 0 the ribbon energy does not depend on eta, so every Newton matrix at a flat
+state is singular; the solver's eta shift (Formulation._eta_shift) makes the step well posed
+without touching the equilibrium.  Under a dead end force normal to its plane the ribbon stays
+a generalized cylinder (eta = 0) and is the planar elastica of bending stiffness D W:
+fem_ribbon.exact.elastica_cantilever is the independent closed form.
+"""
+import numpy as np
+import pytest
+
+from fem_ribbon.exact import elastica_cantilever
+from fem_ribbon.scene import scene_from_dict
+from fem_ribbon.simulation import run
+
+L, W, D = 0.2, 0.01, 3e-4   # [m], [m], [N m]: a strip of stiff paper
+LOAD = 8.0                  # P L² / (D W): the tip turns by about 80 degrees
+
+
+def cantilever(model, n=24, degree=3):
+    B = D * W if model != "rod" else 1e-3
+    P = LOAD * B / L**2
+    return scene_from_dict({
+        "model": model,
+        "ribbon": {"length": L, "width": W, "bending_modulus": D},
+        "rod": {"bending_stiffness": [B, B], "twisting_stiffness": B},
+        "end": {"type": "free"},
+        "load": {"steps": 4, "ramp": [{"parameter": "end.force", "start": [0, 0, 0],
+                                       "stop": [0, 0, P]}]},
+        "mesh": {"elements": n, "degree": degree},
+        "output": {"xdmf": False, "picture": False,
+                   "observables": ["energy", "end_position", "end_rotation"]},
+    }), B
+
+
+@pytest.mark.parametrize("model", ["sadowsky", "wunderlich", "rod"])
+def test_flat_cantilever_from_rest_is_the_elastica(model):
+    scene, B = cantilever(model)
+    sim = run(scene, None, report=lambda *a: None)
+    assert sim.summary["converged"]
+    last = sim.summary["observables"][-1]
+    ref = elastica_cantilever(LOAD)
+    tip = np.array(last["end_position"]) / L
+    errors = {"tip_x": abs(tip[0] - ref["tip_x_over_L"]), "tip_z": abs(tip[2] - ref["tip_z_over_L"]),
+              "tip_y": abs(tip[1]), "angle": abs(last["end_rotation_angle"] - ref["tip_angle"]),
+              "energy": abs(last["energy"] * L / B / ref["energy_normalized"] - 1.0)}
+    assert max(errors.values()) < 1e-6, errors
+    if model != "rod":
+        eta = sim.sampler.at(np.linspace(0.0, L, 41), names=("x", "q", "eta"))["eta"]
+        assert np.max(np.abs(eta)) < 1e-8, "a planar cantilever keeps its generatrices along d1"
+
+
+def test_flat_start_converges_quadratically():
+    """The eta shift mu = |F| keeps Newton's rate: the last step ends in few iterations."""
+    sim = run(cantilever("sadowsky")[0], None, report=lambda *a: None)
+    assert sim.steps[-1].iterations <= 6, [s.iterations for s in sim.steps]
