@@ -1,13 +1,20 @@
 """Elastic energy densities per unit length [N] of the ribbon models and of the Kirchhoff rod.
 
 A ribbon density is e(omega1, eta, eta'; S), eq:Energy4; Wunderlich (eq:Energy5) and Sadowsky
-(eq:Energy6) are its rectangular special cases.  The rod density is quadratic in the strains.
+(eq:Energy6) are its rectangular special cases.  The corrected Sadowsky density of Freddi,
+Hornung, Mora and Paroni (J. Elasticity 2016) is a function of (omega1, omega3) only: a rod
+energy, not quadratic.  The rod density is quadratic in the strains.
 """
 from . import ops as _ops
 from .geometry import (Qr_contract_K0, edge_functions, inverse_striction,
                        natural_moment_tensor, transverse_integral, wunderlich_factor_of_slope)
 
-__all__ = ["ribbon_energy_density", "rod_energy_density", "trace_K0_squared"]
+__all__ = ["ribbon_energy_density", "rod_energy_density", "corrected_sadowsky_density",
+           "trace_K0_squared", "FLAT_GUARD"]
+
+# Below this kappa² [1/m²] the term tau⁴/kappa² of the corrected Sadowsky density is dropped
+# (see corrected_sadowsky_density: the flat state)
+FLAT_GUARD = 1e-200
 
 
 def trace_K0_squared(omega1, eta):
@@ -33,10 +40,42 @@ def ribbon_energy_density(model, omega1, eta, eta_prime, D, width, kappa_g, K_r,
     elif model == "sadowsky":
         I = V_plus - V_minus
     else:
-        raise ValueError(f"model must be 'sadowsky' or 'wunderlich', got {model!r}")
+        raise ValueError(f"model must be 'sadowsky' or 'wunderlich', got {model!r} "
+                         "('sadowsky_corrected': corrected_sadowsky_density)")
     Q = natural_moment_tensor(K_r, nu)
     return 0.5 * D * (I * trace_K0_squared(omega1, eta)
                       - 2.0 * (V_plus - V_minus) * Qr_contract_K0(Q, omega1, eta))
+
+
+def corrected_sadowsky_density(omega1, omega3, stiffness, ops=_ops.NUMPY):
+    """Corrected Sadowsky energy per unit length [N] (Freddi, Hornung, Mora, Paroni 2016).
+
+    With kappa = omega1 (normal curvature), tau = omega3 (geodesic torsion), B = D W:
+      e = (B/2) (kappa² + tau²)² / kappa²   if |tau| <= |kappa|   (region 1)
+      e = (B/2) 4 tau²                       if |tau| >  |kappa|   (region 2)
+    for a naturally flat, rectangular ribbon.  Region 1 is Sadowsky's (B/2) kappa² (1 + eta²)²
+    at eta = tau/kappa.  Both pieces equal 2 B kappa² on |tau| = |kappa| and so do their
+    gradients ((B/2)(0, 8 tau)): e is C¹, not C² (on the boundary the Hessian in (kappa, tau)
+    is B [[4, ∓4], [∓4, 8]] from region 1, B [[0, 0], [0, 4]] from region 2), and it is
+    finite for pure twist (kappa = 0), where Sadowsky's is not.
+
+    Region 1 is written (B/2)(kappa² + 2 tau² + tau² (tau²/kappa²)), the division guarded:
+    kappa² is replaced by 1 where kappa² < FLAT_GUARD (there |tau| <= |kappa| < 1e-100, so the
+    dropped term is below tau² < 1e-200 [1/m²], its gradient below 4e-100).  Why: a flat start
+    has omega = 0 exactly, where e (homogeneous of degree 2, not quadratic) has no second
+    derivative, yet Newton's first Jacobian is taken there.  The flat state belongs to region 1
+    (region 2 is kappa² < tau², strict), and the guarded expression has there the Hessian
+    (B/2) diag(2, 4) in (kappa, tau): Sadowsky's at eta = 0, the linear rod B1 = B, C = 2B,
+    finite and positive definite.  Region 2 would give B diag(0, 4), singular in bending, and
+    the unguarded tau⁴/kappa² is 0/0 (NaN in the Jacobian).  Away from 0 the guard also keeps
+    the unused branch of `where` finite (numpy evaluates both branches), and tau²/kappa² <= 1
+    in region 1, so nothing there overflows or underflows before tau² itself does.
+    """
+    k2, t2 = omega1 * omega1, omega3 * omega3
+    twist_dominated = ops.lt(k2, t2)  # region 2
+    denominator = ops.where(ops.lt(k2, ops.max(t2, FLAT_GUARD)), 1.0, k2)
+    region1 = k2 + 2.0 * t2 + t2 * (t2 / denominator)
+    return 0.5 * stiffness * ops.where(twist_dominated, 4.0 * t2, region1)
 
 
 def rod_energy_density(omega, stiffness, natural_strains):

@@ -14,6 +14,11 @@ Unknowns (eq:unknowns), with the reason for each space (degree k ≥ 1, N elemen
   (eq:developabilityConstraint) constraints.  Stationarity in omega2, omega3 gives M2 = lambda_g,
   M3 = lambda_d and M1 = ∂e/∂omega1 − eta M3: eq:constit-final.  So the ribbon is the rod plus
   eta and two constraints, as the paper argues.
+- model 'sadowsky_corrected' (Freddi et al.): the energy is a function of (omega1, omega3)
+  only, so there is no eta and no developability constraint: a Kirchhoff rod with that
+  energy and the geodesic constraint omega2 = kappa_g = 0, whose multiplier lam_g = M2 is in
+  DG_{k−1} as lambda_g is for the ribbon (the strain map is onto DG_{k−1}³, so one component
+  of it is onto DG_{k−1}).
 - rho ∈ CG_1², only with pinned ends: point multipliers of the pin conditions, kept at zero away
   from the pinned vertices (dolfinx 0.5 has no global "Real" space).
 - closed Wunderlich ribbons only: rho_eta ∈ CG_1 with sigma_eta ∈ DG_0 imposing rho_eta' = 0, a
@@ -56,7 +61,7 @@ import dolfinx.fem as fem
 import dolfinx.mesh
 
 from . import compat, kinematics as kin, ops
-from .energy import ribbon_energy_density, rod_energy_density
+from .energy import corrected_sadowsky_density, ribbon_energy_density, rod_energy_density
 from .geometry import edge_functions, inverse_striction
 
 __all__ = ["Formulation", "START", "END"]
@@ -119,6 +124,7 @@ class Formulation:
         self.scene = scene
         self.comm = comm
         self.is_ribbon = scene.is_ribbon
+        self.has_eta = scene.has_eta  # False for 'sadowsky_corrected' (a ribbon without eta)
         mesh_d = scene.data["mesh"]
         self.degree = k = mesh_d["degree"]
         self.length = L = scene.length
@@ -155,8 +161,10 @@ class Formulation:
         cg = lambda n, d=k: ufl.VectorElement("Lagrange", c, d, dim=n)
         dg = lambda n: ufl.VectorElement("DG", c, k - 1, dim=n)
         fields = [("x", cg(3)), ("q", cg(4)), ("R", dg(3)), ("omega", dg(3)), ("M", dg(3))]
-        if self.is_ribbon:
+        if self.has_eta:
             fields += [("eta", ufl.FiniteElement("Lagrange", c, k)), ("lam", dg(2))]
+        elif self.is_ribbon:  # sadowsky_corrected: the multiplier of omega2 = kappa_g only
+            fields += [("lam_g", ufl.FiniteElement("DG", c, k - 1))]
         if self.slope_variable or self.slope_bounded:
             dg1 = ufl.FiniteElement("DG", c, k - 1)
             # s (or u) and the multiplier of eta' = 2 tanh(s)/W (or 2u/W)
@@ -248,6 +256,8 @@ class Formulation:
 
     def _energy_density(self):
         omega = self.f["omega"]
+        if self.is_ribbon and not self.has_eta:  # sadowsky_corrected: e(omega1, omega3)
+            return corrected_sadowsky_density(omega[0], omega[2], self.stiffness_form(), ops.UFL)
         if self.is_ribbon:
             r = self.scene.ribbon
             eta = self.f["eta"]
@@ -285,7 +295,9 @@ class Formulation:
         beta = self.c["mesh.strain_penalty"] * self.stiffness_form()
         gap = self.quaternion_gap()
         density += 2.0 * beta * ufl.dot(gap, gap)
-        if self.is_ribbon:
+        if self.is_ribbon and not self.has_eta:
+            density += f["lam_g"] * (omega[1] - self.kappa_g)  # −lambda_g C_g only
+        if self.has_eta:
             lam, eta = f["lam"], f["eta"]
             # −lambda_g C_g − lambda_d C_d with C_g = kappa_g − omega2, C_d = eta omega1 − omega3
             density += lam[0] * (omega[1] - self.kappa_g) + lam[1] * (omega[2] - eta * omega[0])
@@ -343,7 +355,7 @@ class Formulation:
         a = dict(zip(self.names, ufl.split(self.anchor)))
         dist = ufl.dot(self.f["x"] - a["x"], self.f["x"] - a["x"]) / self.length**2
         dist += ufl.dot(self.f["q"] - a["q"], self.f["q"] - a["q"])
-        if self.is_ribbon:
+        if self.has_eta:
             dist += (self.f["eta"] - a["eta"]) ** 2
         return 0.5 * self.c["relaxation.viscosity"] * self.stiffness / self.length**2 * dist * self.dx
 
@@ -408,7 +420,7 @@ class Formulation:
                 continue
             if e.type == "clamped":
                 self._add_bc(f"{name}.q", "q", S0)
-            if self.is_ribbon and e.eta != "natural":
+            if self.has_eta and e.eta != "natural":
                 self._add_bc(f"{name}.eta", "eta", S0, value=e.eta)
         if self.pinned:
             self._zero_away_from("rho", [0.0 if n == "start" else self.length for n in self.pinned])
@@ -501,7 +513,7 @@ class Formulation:
         self.u.x.array[:] = 0.0
         self._interp("x", lambda p: np.array([np.interp(p[0], S_fine, xi) for xi in x_fine]))
         self._interp("q", lambda p: np.array(frame(p[0])))
-        if self.is_ribbon:
+        if self.has_eta:
             self._interp("eta", lambda p: np.broadcast_to(eta(p[0]) if callable(eta) else eta,
                                                           p.shape[1:]).copy())
         self.u.x.scatter_forward()

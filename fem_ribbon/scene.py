@@ -4,6 +4,13 @@ A scene is the whole user input: the ribbon (or rod), the model, the two ends, t
 path, the mesh, the solver options and the outputs.  `load_scene` returns a `Scene` whose
 `as_dict()` is the fully resolved scene written into summary.json.  Units are SI-consistent:
 any consistent set works (lengths [m], moduli [N m], forces [N], moments [N m], angles [rad]).
+
+Models (the `model` key): 'wunderlich' (eq:Energy4/eq:Energy5, eta and eta'), 'sadowsky' (its
+narrow limit eq:Energy6, eta algebraic), 'sadowsky_corrected' (Freddi, Hornung, Mora and
+Paroni's corrected Sadowsky energy, a function of omega1 and omega3 only: a Kirchhoff rod with
+omega2 = 0, no eta and no developability constraint; naturally flat rectangular ribbons only,
+so ribbon.geodesic_curvature = 0 and ribbon.natural_curvature = 0), and 'rod' (quadratic
+Kirchhoff rod).  The three ribbon models take the [ribbon] table; 'rod' takes [rod].
 """
 import copy
 import dataclasses
@@ -16,7 +23,8 @@ import numpy as np
 __all__ = ["SceneError", "Scene", "End", "Ramp", "load_scene", "scene_from_dict",
            "parse_override", "apply_overrides", "ramp_values", "snapshot_fractions", "DEFAULTS", "MODELS", "END_TYPES", "OBSERVABLES"]
 
-MODELS = ("sadowsky", "wunderlich", "rod")
+MODELS = ("sadowsky", "wunderlich", "sadowsky_corrected", "rod")
+NO_ETA_MODELS = ("sadowsky_corrected", "rod")  # models without the generatrix slope eta
 END_TYPES = ("clamped", "pinned", "free")
 OBSERVABLES = ("energy", "end_force", "end_moment", "end_position", "end_rotation",
                "midspan_deflection", "elastica", "linking", "symmetry", "unresolved_rotation")
@@ -140,6 +148,11 @@ class Scene:
     @property
     def is_ribbon(self):
         return self.data["model"] != "rod"
+
+    @property
+    def has_eta(self):
+        """True for the models with the unknown eta (and the developability constraint)."""
+        return self.data["model"] not in NO_ETA_MODELS
 
     @property
     def ribbon(self):
@@ -268,6 +281,14 @@ def _check_ribbon(d):
             _err("ribbon.geodesic_curvature",
                  f"|kappa_g| W / 2 must be < 1 (inner edge radius > 0), got {abs(kg) * r['width'] / 2:g}")
         r["geodesic_curvature"] = kg
+    if d["model"] == "sadowsky_corrected":
+        # the corrected energy is derived for naturally flat, rectangular ribbons
+        if r["geodesic_curvature"] != 0.0:
+            _err("ribbon.geodesic_curvature", "model 'sadowsky_corrected' is for rectangular "
+                 f"ribbons: must be 0, got {r['geodesic_curvature']!r}")
+        if any(r["natural_curvature"]):
+            _err("ribbon.natural_curvature", "model 'sadowsky_corrected' is for naturally flat "
+                 f"ribbons: must be [0, 0, 0], got {r['natural_curvature']!r}")
     rod = d["rod"]
     rod["bending_stiffness"] = [_number(f"rod.bending_stiffness[{i}]", b, 0.0, low_open=True)
                                 for i, b in enumerate(_vector("rod.bending_stiffness",
@@ -292,6 +313,10 @@ def _check_load(d):
         p = r["parameter"]
         if p not in RAMPABLE:
             _err(f"{key}.parameter", f"must be one of {', '.join(RAMPABLE)}, got {p!r}")
+        if d["model"] == "sadowsky_corrected" and (p.endswith(".eta")
+                                                   or p == "ribbon.natural_curvature"):
+            _err(f"{key}.parameter",
+                 f"{p}: model 'sadowsky_corrected' has no eta and no natural curvature")
         n = RAMPABLE[p]
         start = _vector(f"{key}.start", r["start"] if n > 1 else [r["start"]], n)
         stop = _vector(f"{key}.stop", r["stop"] if n > 1 else [r["stop"]], n)
@@ -345,10 +370,12 @@ def _check_supports(d):
         # a rod pinned at one end and free at the other can spin about the pin axis
         if "free" in types:
             _err("end.type", "pinned + free leaves a rigid rotation about the pin; clamp one end")
-    if d["model"] == "rod":
+    if d["model"] in NO_ETA_MODELS:
         for name in ("start", "end"):
             if d[name]["eta"] not in ("natural", 0.0):
-                _err(f"{name}.eta", "the rod model has no eta")
+                _err(f"{name}.eta", f"the {d['model']} model has no eta")
+            if d["model"] != "rod":
+                d[name]["eta"] = "natural"  # no eta field to hold (0 is accepted, as for the rod)
 
 
 def _check_mesh(d):
@@ -382,6 +409,8 @@ def _check_mesh(d):
     if i["shape"] == "helix" and d["model"] != "rod" and d["ribbon"]["geodesic_curvature"] != 0.0:
         _err("initial.shape", "a helical start needs a straight reference (geodesic_curvature = 0)")
     i["eta"] = _number("initial.eta", i["eta"])
+    if d["model"] == "sadowsky_corrected" and i["eta"] != 0.0:
+        _err("initial.eta", f"model 'sadowsky_corrected' has no eta, got {i['eta']!r}")
     if not isinstance(i["relax"], bool):
         _err("initial.relax", "must be true or false")
     if i["perturbation_shape"] not in ("cos", "sin"):

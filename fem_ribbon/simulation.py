@@ -89,7 +89,10 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
             obs["saddles_left"] = checked["saddles_left"]
         if fm.is_ribbon:
             margin = solver.striction_margin()
-            obs["striction_margin"] = margin  # min(1 - V±/V_c), eq:logArgumentPositive1
+            # min(1 - V±/V_c), eq:logArgumentPositive1; inf for Sadowsky's models, which have no
+            # striction line: not recorded (JSON has no inf, and a non-finite summary fails)
+            if np.isfinite(margin):
+                obs["striction_margin"] = margin
             obs["width_over_length"] = float(fm.c["ribbon.width"].value) / fm.length
             if fm.kappa_g == 0.0 and np.isfinite(margin):
                 obs["max_abs_eta_prime_w"] = 2.0 * (1.0 - margin)  # 1 - |eta'| W/2 at the worst node
@@ -252,8 +255,9 @@ def render_state(fm, sampler, fields, path, title, n=None):
     v.update(fields.sample(S, ["energy_density"]))
     if fm.is_ribbon:
         W = float(fm.c["ribbon.width"].value)
-        Vm, Vp = edge_functions(v["eta"], W, fm.kappa_g)
-        eta = v["eta"]
+        # sadowsky_corrected has no eta: its generatrices are drawn along d1 (eta = 0)
+        eta = v["eta"] if fm.has_eta else np.zeros(n)
+        Vm, Vp = edge_functions(eta, W, fm.kappa_g)
     else:
         eta, Vm, Vp = np.zeros(n), -0.01 * fm.length, 0.01 * fm.length
     if fm.comm.rank == 0:

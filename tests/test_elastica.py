@@ -46,7 +46,7 @@ def test_convergence_rate(convergence):
     assert rate > 5.0, f"degree-3 elastica error should fall at least like h^5, fitted {rate:.2f}"
 
 
-@pytest.mark.parametrize("model", ["rod", "sadowsky"])
+@pytest.mark.parametrize("model", ["rod", "sadowsky", "sadowsky_corrected"])
 def test_other_models_give_the_same_elastica(model, quiet):
     err, _ = path_error(16, 3, quiet, model=model)
     assert err < 1e-4

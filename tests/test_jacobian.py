@@ -25,7 +25,7 @@ def residual(solver, x):
     return b.getArray().copy()
 
 
-@pytest.mark.parametrize("model", ["wunderlich", "sadowsky", "rod"])
+@pytest.mark.parametrize("model", ["wunderlich", "sadowsky", "sadowsky_corrected", "rod"])
 def test_jacobian_matches_finite_differences(model):
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("dense check is serial")

@@ -31,7 +31,7 @@ class OutputFields:
             "M2": (V1, M[1]), "M3": (V1, M[2]),
             "energy_density": (V1, fm.energy_density),
         }
-        if fm.is_ribbon:
+        if fm.has_eta:  # not sadowsky_corrected, which has no eta (nor the rod)
             exprs["eta"] = (V1, f["eta"])
         self.functions, self._exprs = {}, {}
         for name, (V, e) in exprs.items():
