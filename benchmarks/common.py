@@ -47,7 +47,7 @@ def band_state(fm, solver, sampler):
     """U = 2E/(DW), Tw, Lk, unresolved rotation and max |eta' W| of a ribbon's current state."""
     from fem_ribbon.observables import observe
     obs = observe(sampler, ["energy", "linking"], fm.scene)
-    return {"energy_normalized": 2.0 * sampler.energy() / fm.current_stiffness(),
+    return {"energy_normalized": 2.0 * sampler.energy() / sampler.stiffness(),
             "twist": obs["twist"], "linking_number": obs["linking_number"],
             "unresolved_rotation": sampler.unresolved_rotation(),
             "max_abs_eta_prime_w": 2.0 * (1.0 - solver.striction_margin())}

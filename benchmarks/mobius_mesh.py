@@ -37,7 +37,7 @@ def stable_band(fm, solver, sampler):
         after = constrained_hessian_eigenvalues(solver)
     return {"saddle_lowest_eigenvalue": left[0]["eigenvalue"] if left else float(after[0]),
             "escaped": bool(left) and left[-1]["escaped"],
-            "stable_energy_normalized": 2.0 * sampler.energy() / fm.current_stiffness(),
+            "stable_energy_normalized": 2.0 * sampler.energy() / sampler.stiffness(),
             "stable_lowest_eigenvalue": float(after[0]),
             "stable_twist": observe(sampler, ["linking"], fm.scene)["twist"]}
 
