@@ -86,7 +86,10 @@ def escape_saddle(formulation, solver, energy, mode, amplitudes=(0.1, 1.0), repo
         for sign in (1.0, -1.0):
             fm.u.x.array[:] = u0 + sign * amplitude * mode
             result = relax(fm, solver, energy, nu_start=1e2, report=lambda *a: None)
-            if result.converged and (best is None or result.energy_end < best[0]):
+            # the + side unless the - side is lower beyond round-off: a symmetric pair of
+            # branches must not be chosen by the last digit
+            if result.converged and (best is None or
+                                     result.energy_end < best[0] - 1e-9 * abs(best[0])):
                 best = (result.energy_end, sign, amplitude, fm.u.x.array.copy())
         if best is not None and best[0] < e_saddle - 1e-9 * abs(e_saddle):
             fm.u.x.array[:] = best[3]

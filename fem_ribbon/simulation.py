@@ -19,7 +19,8 @@ from .scene import ramp_values, snapshot_fractions
 from .starts import set_start
 from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path
 from .units import DIMENSIONS, ONE
-from .stability import EIGENVALUES, constrained_hessian_eigenvalues, leave_saddles, stability_record
+from .stability import (DENSE_DOFS, EIGENVALUES, constrained_hessian_eigenvalues, critical_mode,
+                        is_flat_and_straight, leave_saddles, stability_record)
 
 __all__ = ["Simulation", "run"]
 
@@ -76,14 +77,31 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     names = scene.data["output"]["observables"]
     stops = snapshot_fractions(scene)
     stability = scene.data["output"]["stability"] and comm.size == 1
+    dense = comm.size == 1 and dofs <= DENSE_DOFS  # where the dense Hessian check can run
 
     # saddles left at the current state, and its eigenvalues, for the step's observables
     checked = {"saddles_left": [], "eigenvalues": None}
 
     def polish():
-        """Leave a saddle along its unstable mode: every band reported is a local minimum."""
+        """Leave a saddle along its unstable mode: every band reported is a local minimum.
+
+        Without output.stability only a flat, straight state is checked: it is an equilibrium
+        under any load that keeps the symmetry (an axially compressed strip), stable or not,
+        and Newton converges to it from a flat start.
+        """
+        if not (stability or (dense and is_flat_and_straight(fm))):
+            return False
         checked["saddles_left"], checked["eigenvalues"] = leave_saddles(solver, sampler.energy, say)
         return any(d["escaped"] for d in checked["saddles_left"])
+
+    def break_symmetry():
+        """From a flat, straight state that Newton cannot leave, step along its critical mode."""
+        if not (dense and is_flat_and_straight(fm)):
+            return None
+        value, shares, mode = critical_mode(solver)
+        fm.u.x.array[:] += mode
+        fm.u.x.scatter_forward()
+        return {"eigenvalue": value, "mode_shares": {k: v for k, v in shares.items() if v > 1e-3}}
 
     def on_step(values, t):
         obs = observe(sampler, names, scene)
@@ -135,7 +153,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
                                     report=lambda *a: None).converged
         try:
             steps = run_load_path(fm, solver, solve_scene, on_step, say, stops=stops,
-                                  recover=recover, polish=polish if stability else None,
+                                  recover=recover, polish=polish, break_symmetry=break_symmetry,
                                   to_user=lambda v: _user_values(fm, v))
         except SolveFailure as err:
             failure, steps = err, err.steps

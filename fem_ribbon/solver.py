@@ -168,6 +168,10 @@ class NonlinearSolver:
             self.last_error = f"PETSc error {err.ierr} in the linear solve"
             reason = PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
         self.solve_time += time.perf_counter() - t0
+        if reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE:
+            # a failed factorization leaves the PC marked as failed, and every later solve of
+            # this SNES would fail at once (as every smaller increment of a retry did): reset it
+            self.snes.getKSP().reset()
         residual = self.history[-1][1] if self.history else np.nan
         ok = reason > 0 and np.isfinite(residual)
         if ok:
@@ -189,7 +193,7 @@ class LoadStep:
 
 
 def run_load_path(formulation, solver, scene, observe=None, report=print, stops=(), recover=None,
-                  polish=None, to_user=None):
+                  polish=None, to_user=None, break_symmetry=None):
     """Step the ramped parameters from start to stop; returns the list of LoadStep.
 
     The path lands exactly on every load fraction in `stops` (for snapshots); `observe` is
@@ -199,6 +203,9 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     (e.g. off a saddle) and returns True if it did; the next step then starts without the
     secant predictor, which would extrapolate that jump.  `to_user(values)`, if given, maps the
     ramp values into the units a LoadStep records (the scene is the formulation's own).
+    `break_symmetry()`, if given, is tried once per converged state when Newton fails from it:
+    it moves the state along a critical mode and returns what it did (recorded in the step's
+    observables as `symmetry_broken`), or None; the same increment is then solved again.
 
     A failed increment is halved (up to load.max_retries times); then SolveFailure is raised
     with the converged steps attached as `.steps`, and the formulation holds the last
@@ -208,6 +215,8 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     n_steps = load["steps"] if scene.ramps else 1
     dt_nominal = 1.0 / n_steps
     dt, t, steps, retries, previous = dt_nominal, 0.0, [], 0, None
+    broken = None  # what break_symmetry did from the current state (once per state)
+    converged = formulation.u.x.array.copy()  # restored if the path stops
     # a path that stalls below dt_min has failed; without ramps a smaller step changes nothing
     dt_min = dt_nominal / 2.0 ** load["max_retries"] if scene.ramps else dt_nominal
     while t < 1.0 - 1e-12:
@@ -226,6 +235,21 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         violations = solver.domain_violations
         predicted = formulation.u.x.array.copy()
         ok, its, res, reason = solver.solve()
+        if not ok and break_symmetry is not None and not broken:
+            # a symmetric state (a flat, straight strip) from which the load admits no nearby
+            # equilibrium, or only one along which Newton's matrix is singular: a bifurcation
+            formulation.u.x.array[:] = saved
+            broken = break_symmetry() or {}
+            if broken:
+                report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}) "
+                       f"from a symmetric state; symmetry broken along its critical mode "
+                       f"(eigenvalue {broken['eigenvalue']:.4g})")
+                perturbed = formulation.u.x.array.copy()
+                ok, its, res, reason = solver.solve()
+                if not ok:  # smaller increments start from the perturbed state
+                    saved = predicted = perturbed
+            else:
+                broken = {"tried": True}
         if not ok and recover is not None:
             formulation.u.x.array[:] = predicted
             report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}); relaxing")
@@ -241,6 +265,7 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
                    + (", striction line at an edge" if striction else "")
                    + f"); retry {retries} with dt = {dt / 2:.3g}")
             if dt / 2.0 < dt_min or retries > load["max_retries"]:
+                formulation.u.x.array[:] = converged
                 formulation.set_boundary_values(ramp_values(scene, t))
                 err = SolveFailure(
                     f"load step {len(steps) + 1} (t = {t_new:.6g}) did not converge: SNES reason "
@@ -259,6 +284,11 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
             previous = None
         t = t_new
         obs = observe(values, t) if observe else {}
+        if broken and "eigenvalue" in broken:
+            obs["symmetry_broken"] = broken
+            previous = None  # the secant would extrapolate the jump off the symmetric state
+        broken = None
+        converged = formulation.u.x.array.copy()
         recorded = to_user(values) if to_user else {k: np.asarray(v).tolist() for k, v in values.items()}
         steps.append(LoadStep(len(steps) + 1, t, recorded, its, float(res), retries, obs))
         report(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"

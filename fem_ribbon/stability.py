@@ -11,11 +11,13 @@ import scipy.linalg
 
 from . import compat
 
-__all__ = ["EIGENVALUES", "PRIMAL_FIELDS", "constrained_hessian_eigenvalues",
-           "constrained_hessian_modes", "leave_saddles", "stability_record"]
+__all__ = ["EIGENVALUES", "PRIMAL_FIELDS", "DENSE_DOFS", "constrained_hessian_eigenvalues",
+           "constrained_hessian_modes", "critical_mode", "is_flat_and_straight", "leave_saddles",
+           "stability_record"]
 
 PRIMAL_FIELDS = ("x", "q", "omega", "eta", "s", "u")
 EIGENVALUES = 8  # how many of the lowest eigenvalues a stability record keeps
+DENSE_DOFS = 8000  # the dense check's limit: its matrices grow as dofs², its solve as dofs³
 
 
 def _dofs(formulation, names):
@@ -32,13 +34,20 @@ def constrained_hessian_eigenvalues(solver, count=EIGENVALUES):
     return constrained_hessian_modes(solver, count)[0]
 
 
-def constrained_hessian_modes(solver, count=EIGENVALUES, vectors=False):
+def constrained_hessian_modes(solver, count=EIGENVALUES, vectors=False, hold=(), metric="dofs"):
     """Lowest eigenvalues of Zᵀ H Z and, for each, the share of its mode in every primal field.
 
     The shares (summing to 1 over the fields, in the dof metric) tell a physical soft mode,
     spread over x and q, from a discretization one living in a single auxiliary field.
     With `vectors`, also the modes as arrays over all dofs of the mixed space (zero on the
-    multipliers and the fixed dofs), columns in the order of the eigenvalues.
+    multipliers and the fixed dofs), columns in the order of the eigenvalues, each signed so
+    that its largest entry is positive (a deterministic choice of the two signs).  The fields
+    named in `hold` are held fixed, like Dirichlet dofs.  metric = "shape" solves
+    Zᵀ H Z y = lambda Zᵀ G Z y with G the L² metric of the centre-line and the frame,
+    ∫ (x̂·δx + q̂·δq) dS: the dof metric weighs the strain dofs, which a short wave of the frame
+    makes large, so its lowest modes are grid oscillations of omega; in the shape metric they
+    are the smooth deformations a structure gives way by.  The signs, and so the count of
+    negative eigenvalues, are the same in both (Sylvester's law of inertia).
     """
     fm = solver.fm
     if fm.comm.size > 1:
@@ -49,15 +58,19 @@ def constrained_hessian_modes(solver, count=EIGENVALUES, vectors=False):
     A.destroy()
     # a slope dof at its bound (mesh.eta_slope = "bounded") is held there, like a Dirichlet dof
     fixed = np.unique(np.concatenate([bc.dof_indices()[0] for bc in fm.bcs]
-                                     + [fm.active_bound_dofs()]))
+                                     + [fm.active_bound_dofs()]
+                                     + [_dofs(fm, [n]) for n in hold if n in fm.index]))
     primal = np.setdiff1d(_dofs(fm, PRIMAL_FIELDS), fixed)
     multipliers = np.setdiff1d(_dofs(fm, [n for n in fm.names if n not in PRIMAL_FIELDS]), fixed)
     H = J[np.ix_(primal, primal)]
     H = 0.5 * (H + H.T)  # dead moments make J slightly non-symmetric; the check is for potentials
     B = J[np.ix_(multipliers, primal)]
     Z = scipy.linalg.null_space(B, rcond=1e-10)
-    values, reduced = scipy.linalg.eigh(Z.T @ H @ Z, subset_by_index=[0, min(count, Z.shape[1]) - 1])
+    G = None if metric == "dofs" else Z.T @ _shape_metric(fm)[np.ix_(primal, primal)] @ Z
+    values, reduced = scipy.linalg.eigh(Z.T @ H @ Z, G,
+                                        subset_by_index=[0, min(count, Z.shape[1]) - 1])
     modes = Z @ reduced
+    modes *= np.sign(modes[np.argmax(np.abs(modes), axis=0), np.arange(modes.shape[1])])
     where = {n: np.searchsorted(primal, np.intersect1d(_dofs(fm, [n]), primal))
              for n in PRIMAL_FIELDS if n in fm.index}
     shares = [{n: float(np.sum(m[i] ** 2) / np.sum(m ** 2)) for n, i in where.items()}
@@ -67,6 +80,26 @@ def constrained_hessian_modes(solver, count=EIGENVALUES, vectors=False):
         full[primal] = modes
         return values, shares, full
     return values, shares
+
+
+def _shape_metric(fm, gauge=1e-3):
+    """Dense ∫ (x̂·δx + ψ̂·δψ + gauge q̂·δq) dS over the mixed space: the centre-line (in units of
+    L) and the frame's rotation ψ; the small gauge term keeps the metric definite along the
+    norm of q, which no rotation sees, and puts that gauge mode far up the spectrum."""
+    import ufl
+    import dolfinx.fem as fem
+    from . import kinematics as kin
+    u, v = ufl.split(ufl.TrialFunction(fm.W)), ufl.split(ufl.TestFunction(fm.W))
+    ix, iq = fm.index["x"], fm.index["q"]
+    q = tuple(fm.f["q"][i] for i in range(4))
+    psi_u, psi_v = (ufl.as_vector(kin.virtual_rotation(q, tuple(w[iq][i] for i in range(4))))
+                    for w in (u, v))
+    form = (ufl.dot(u[ix], v[ix]) + ufl.dot(psi_u, psi_v) + gauge * ufl.dot(u[iq], v[iq])) * fm.dx
+    A = compat.assemble_matrix(fem.form(form))
+    A.assemble()
+    G = A.convert("dense").getDenseArray().copy()
+    A.destroy()
+    return G
 
 
 def stability_record(ev):
@@ -94,3 +127,33 @@ def leave_saddles(solver, energy, report=print, rounds=3):
         if not info["escaped"]:
             return done, values  # escape_saddle put the saddle back
     return done, None
+
+
+def is_flat_and_straight(formulation, tol=1e-8):
+    """Whether every strain vanishes (|omega| <= tol in units of 1/L): a flat, straight state,
+    which every load keeps an equilibrium of by symmetry, stable or not."""
+    from mpi4py import MPI
+    dofs = _dofs(formulation, ["omega"])
+    local = np.max(np.abs(formulation.u.x.array[dofs]), initial=0.0)
+    return formulation.comm.allreduce(local, op=MPI.MAX) <= tol
+
+
+def critical_mode(solver, amplitude=0.05):
+    """The lowest mode of the constrained Hessian at the current state, eta held (Zᵀ H Z of a
+    flat ribbon is zero along eta, which sets no shape), scaled so that its largest entry in x
+    or q is `amplitude` (x in units of L, q a half-angle [rad]).
+
+    The direction in which a symmetric state (a straight, flat strip) first gives way: the seed
+    with which a step that Newton cannot take from that state breaks the symmetry.  Returns
+    (eigenvalue, shares per field, mode over all dofs), or None where the dense check cannot
+    run (several ranks, or more than DENSE_DOFS dofs).
+    """
+    fm = solver.fm
+    n = fm.W.dofmap.index_map.size_global * fm.W.dofmap.index_map_bs
+    if fm.comm.size > 1 or n > DENSE_DOFS:
+        return None
+    values, shares, modes = constrained_hessian_modes(solver, 1, vectors=True, hold=("eta",),
+                                                      metric="shape")
+    mode = modes[:, 0]
+    shape = np.concatenate([_dofs(fm, [name]) for name in ("x", "q")])
+    return float(values[0]), shares[0], mode * (amplitude / np.max(np.abs(mode[shape])))

@@ -54,3 +54,37 @@ def test_flat_start_converges_quadratically():
     """The eta shift mu = |F| keeps Newton's rate: the last step ends in few iterations."""
     sim = run(cantilever("sadowsky")[0], None, report=lambda *a: None)
     assert sim.steps[-1].iterations <= 6, [s.iterations for s in sim.steps]
+
+
+def clamped_elastica_force(shortening):
+    """P L²/(π² B) of the clamped–clamped elastica at end shortening Δ/L: four quarter waves of
+    the pinned–pinned one, P = 4 (2K(k)/π)² π² B/L² with Δ/L = 2(1 − E(k)/K(k))."""
+    from scipy.optimize import brentq
+    from scipy.special import ellipe, ellipk
+    m = brentq(lambda m: 2.0 * (1.0 - ellipe(m) / ellipk(m)) - shortening, 1e-14, 0.999)
+    return 4.0 * (2.0 * ellipk(m) / np.pi) ** 2
+
+
+@pytest.mark.parametrize("model", ["sadowsky", "wunderlich"])
+def test_compression_from_rest_breaks_the_symmetry_and_is_the_clamped_elastica(model):
+    """A flat strip clamped at both ends and shortened: no straight state exists, Newton's matrix
+    at the flat state is singular, and the load path must break the symmetry itself."""
+    scene = scene_from_dict({
+        "model": model, "ribbon": {"length": L, "width": W, "bending_modulus": D},
+        "end": {"type": "clamped"},
+        "load": {"steps": 4, "ramp": [{"parameter": "end.displacement", "start": [0, 0, 0],
+                                       "stop": [-0.2 * L, 0, 0]}]},
+        "mesh": {"elements": 32, "degree": 3},
+        "output": {"xdmf": False, "picture": False, "observables": ["energy", "end_force"]},
+    })
+    sim = run(scene, None, report=lambda *a: None)
+    assert sim.summary["converged"]
+    obs = sim.summary["observables"]
+    broken = obs[0].get("symmetry_broken")
+    assert broken is not None and broken["eigenvalue"] > 0, "the first step reports the break"
+    assert all("symmetry_broken" not in o for o in obs[1:])
+    P_E = np.pi**2 * D * W / L**2
+    for o in obs:
+        shortening = -o["end.displacement"][0] / L
+        err = abs(-o["start_force"][0] / P_E / clamped_elastica_force(shortening) - 1.0)
+        assert err < 1e-6, f"Δ/L = {shortening:.3f}: P off the closed form by {err:.2e}"
