@@ -579,7 +579,58 @@ def scene_from_dict(given, source="<dict>"):
     _check_scales(d)
     _check_mesh(d)
     _check_output(d)
-    return Scene(data=d, source=source)
+    scene = Scene(data=d, source=source)
+    _check_reach(scene)
+    return scene
+
+
+def _check_reach(scene, tol=1e-12):
+    """Refuse end positions no inextensible ribbon reaches, at every load step of the path.
+
+    Held ends farther apart than L: no configuration at all.  Exactly L apart: the centre-line
+    is the straight chord, so a clamped end must point along it, and a developable ribbon
+    (sadowsky, wunderlich) cannot twist about it: omega1 = 0 forces omega3 = eta omega1 = 0.
+    Either is a scene without an equilibrium, which Newton would only fail to find.
+    """
+    d = scene.data
+    if d["closure"]["closed"] or (scene.is_ribbon and d["ribbon"]["geodesic_curvature"] != 0.0):
+        return
+    held = [n for n in ("start", "end") if d[n]["type"] != "free"]
+    if len(held) < 2:
+        return
+    from . import kinematics as kin
+    L = scene.length
+    steps = d["load"]["steps"] if d["load"]["ramp"] else 1
+    for t in np.linspace(0.0, 1.0, steps + 1):
+        values = ramp_values(scene, t)
+        disp = {n: np.asarray(values.get(f"{n}.displacement", d[n]["displacement"])) for n in held}
+        chord = np.array([L, 0.0, 0.0]) + disp["end"] - disp["start"]
+        reach = float(np.linalg.norm(chord))
+        where = f"at load fraction {t:.4g}" if d["load"]["ramp"] else "as given"
+        if reach > L * (1.0 + tol):
+            _err("end.displacement", f"the held ends are {reach / L:.6g} L apart {where}; an "
+                 "inextensible ribbon of length L reaches at most L: bring them closer")
+        if reach < L * (1.0 - tol) or any(d[n]["type"] != "clamped" for n in held):
+            continue
+        frames = {}
+        for n in held:
+            angle = float(np.ravel(values.get(f"{n}.rotation_angle", d[n]["rotation_angle"]))[0])
+            frames[n] = kin.rotation_quaternion(d[n]["rotation_axis"], angle)
+            d3 = np.array(kin.rotate(np.asarray(frames[n], float), kin.E[2]))
+            if np.linalg.norm(d3 - chord / reach) > 1e-9:
+                _err(f"{n}.rotation_angle", f"the ends are exactly L apart {where}, so the "
+                     "centre-line is the straight chord, but this end's tangent is turned off "
+                     "it: no configuration fits; bring the ends closer or turn the end about "
+                     "the chord")
+        relative = kin.qmul(frames["end"], kin.qconj(frames["start"]))
+        twist = 2.0 * math.atan2(float(np.linalg.norm(relative[1:])), abs(float(relative[0])))
+        if scene.model in ("sadowsky", "wunderlich") and twist > 1e-9:
+            _err("end.rotation_angle", f"the ends are exactly L apart {where}, so the "
+                 f"centre-line is straight, and the ends are turned by {twist:.4g} rad about it: "
+                 f"pure twist, which a developable ribbon (model '{scene.model}') cannot take "
+                 "(omega1 = 0 forces omega3 = eta omega1 = 0): no equilibrium exists.  Bring the "
+                 "ends closer (end.displacement), or use model = 'sadowsky_corrected' (finite "
+                 "for pure twist) or 'rod'")
 
 
 def parse_override(text):

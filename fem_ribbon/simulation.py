@@ -192,10 +192,13 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         summary["files"] = files
         if comm.rank == 0:
             sim.summary = write_summary(files["summary"], summary)
-    say(f"fem_ribbon: {'converged' if summary['converged'] else 'NOT converged'}; energy E = "
-        f"{summary['energy']:.10g}, 2E/(stiffness) = {summary['energy_normalized']:.10g}, "
-        f"{summary['newton_iterations']} Newton iterations in {len(steps)} step(s), "
-        f"solve {summary['wall_time_s']['solve']:.2f} s")
+    if steps:
+        say(f"fem_ribbon: {'converged' if summary['converged'] else 'NOT converged'}; energy E = "
+            f"{summary['energy']:.10g}, 2E/(stiffness) = {summary['energy_normalized']:.10g}, "
+            f"{summary['newton_iterations']} Newton iterations in {len(steps)} step(s), "
+            f"solve {summary['wall_time_s']['solve']:.2f} s")
+    else:
+        say("fem_ribbon: NOT converged: no load step converged, so there is no state to report")
     for kind, path in files.items():
         say(f"  {kind:8s} {path}")
     if failure:

@@ -19,7 +19,6 @@ from fem_ribbon import exact, ops
 from fem_ribbon.energy import FLAT_GUARD, corrected_sadowsky_density, ribbon_energy_density
 from fem_ribbon.scene import SceneError, scene_from_dict
 from fem_ribbon.simulation import run
-from fem_ribbon.solver import SolveFailure
 
 from test_helix import end_wrench
 
@@ -204,11 +203,11 @@ def twist_scene(model, theta, n=16, max_retries=8):
 
 
 @pytest.mark.parametrize("model", ["sadowsky", "wunderlich"])
-def test_pure_twist_has_no_equilibrium_for_plain_ribbons(model, quiet):
+def test_pure_twist_has_no_equilibrium_for_plain_ribbons(model):
     """A straight centre-line has omega1 = 0, and omega3 = eta omega1 = 0: the end cannot turn
-    about e_x.  Newton finds nothing (the residual stalls at its start value)."""
-    with pytest.raises(SolveFailure):
-        run(twist_scene(model, 1.0, max_retries=0), None, report=quiet)
+    about e_x.  The scene is refused before any solve, saying why and what to change."""
+    with pytest.raises(SceneError, match=r"end.rotation_angle.*pure twist.*sadowsky_corrected"):
+        twist_scene(model, 1.0, max_retries=0)
 
 
 def test_pure_twist_closed_form(tmp_path, quiet):

@@ -86,3 +86,27 @@ def test_missing_and_invalid_files(tmp_path):
     p.write_text("model = \n")
     with pytest.raises(SceneError, match="not valid TOML"):
         load_scene(p)
+
+
+@pytest.mark.parametrize("end, key, phrase", [
+    ({"type": "clamped", "displacement": [0.01, 0.0, 0.0]}, "end.displacement", "reaches at most L"),
+    ({"type": "pinned", "displacement": [0.0, 0.5, 0.0]}, "end.displacement", "reaches at most L"),
+    ({"type": "clamped", "rotation_axis": [0.0, 1.0, 0.0], "rotation_angle": 0.3},
+     "end.rotation_angle", "straight chord"),
+    ({"type": "clamped", "rotation_axis": [1.0, 0.0, 0.0], "rotation_angle": 0.3},
+     "end.rotation_angle", "pure twist"),
+])
+def test_ends_no_ribbon_can_reach_are_refused_before_the_solve(end, key, phrase):
+    with pytest.raises(SceneError, match=rf"'{key}'.*{phrase}"):
+        scene_from_dict(dict(BASE, end=end))
+
+
+def test_a_ramp_that_reaches_past_L_is_refused_at_its_step():
+    ramp = [{"parameter": "end.displacement", "start": [-0.1, 0, 0], "stop": [0.1, 0, 0]}]
+    with pytest.raises(SceneError, match="at load fraction 0.75"):
+        scene_from_dict(dict(BASE, end={"type": "clamped"}, load={"steps": 4, "ramp": ramp}))
+
+
+def test_pure_twist_is_accepted_where_a_model_can_take_it():
+    for model in ("rod", "sadowsky_corrected"):
+        scene_from_dict(dict(BASE, model=model, end={"type": "clamped", "rotation_angle": 0.3}))
