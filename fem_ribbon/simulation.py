@@ -94,14 +94,16 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         checked["saddles_left"], checked["eigenvalues"] = leave_saddles(solver, sampler.energy, say)
         return any(d["escaped"] for d in checked["saddles_left"])
 
-    def break_symmetry():
-        """From a flat, straight state that Newton cannot leave, step along its critical mode."""
+    def break_symmetry(index):
+        """From a flat, straight state that Newton cannot leave, step along its index-th
+        critical mode."""
         if not (dense and is_flat_and_straight(fm)):
             return None
-        value, shares, mode = critical_mode(solver)
+        value, shares, mode = critical_mode(solver, index)
         fm.u.x.array[:] += mode
         fm.u.x.scatter_forward()
-        return {"eigenvalue": value, "mode_shares": {k: v for k, v in shares.items() if v > 1e-3}}
+        return {"mode": index + 1, "eigenvalue": value,
+                "mode_shares": {k: v for k, v in shares.items() if v > 1e-3}}
 
     def on_step(values, t):
         obs = observe(sampler, names, scene)

@@ -32,6 +32,8 @@ DEFAULT_OPTIONS = {
 }
 
 
+# lowest modes of a symmetric state tried as the direction that breaks its symmetry
+SYMMETRY_MODES = 3
 # cap of the eta shift mu = |F| of a far iterate, in units of the stiffness (fem_ribbon.units)
 ETA_SHIFT_MAX = 1.0
 
@@ -203,9 +205,10 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     (e.g. off a saddle) and returns True if it did; the next step then starts without the
     secant predictor, which would extrapolate that jump.  `to_user(values)`, if given, maps the
     ramp values into the units a LoadStep records (the scene is the formulation's own).
-    `break_symmetry()`, if given, is tried once per converged state when Newton fails from it:
-    it moves the state along a critical mode and returns what it did (recorded in the step's
-    observables as `symmetry_broken`), or None; the same increment is then solved again.
+    `break_symmetry(index)`, if given, is tried once per converged state when Newton fails
+    from it: it moves the state along its index-th critical mode and returns what it did
+    (recorded in the step's observables as `symmetry_broken`), or None; the same increment is
+    then solved again from there, for index = 0, 1, ... up to SYMMETRY_MODES.
 
     A failed increment is halved (up to load.max_retries times); then SolveFailure is raised
     with the converged steps attached as `.steps`, and the formulation holds the last
@@ -237,25 +240,24 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         ok, its, res, reason = solver.solve()
         if not ok and break_symmetry is not None and not broken:
             # a symmetric state (a flat, straight strip) from which the load admits no nearby
-            # equilibrium, or only one along which Newton's matrix is singular: a bifurcation
-            formulation.u.x.array[:] = saved
-            broken = break_symmetry() or {}
-            if broken:
+            # equilibrium, or only one along which Newton's matrix is singular: a bifurcation.
+            # The lowest modes are tried in turn; smaller increments start from the first.
+            broken, first = {"tried": True}, None
+            for index in range(SYMMETRY_MODES):
+                formulation.u.x.array[:] = saved
+                info = break_symmetry(index)
+                if not info:
+                    break
                 report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}) "
-                       f"from a symmetric state; symmetry broken along its critical mode "
-                       f"(eigenvalue {broken['eigenvalue']:.4g})")
-                perturbed = formulation.u.x.array.copy()
+                       f"from a symmetric state; symmetry broken along mode {index + 1} "
+                       f"(eigenvalue {info['eigenvalue']:.4g})")
+                first = formulation.u.x.array.copy() if first is None else first
                 ok, its, res, reason = solver.solve()
-                if not ok:  # smaller increments start from the perturbed state
-                    saved = predicted = perturbed
-            else:
-                broken = {"tried": True}
-        if not ok and recover is not None:
-            formulation.u.x.array[:] = predicted
-            report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}); relaxing")
-            ok = bool(recover())
-            if ok:
-                its, res = solver.snes.getIterationNumber(), solver.history[-1][1] if solver.history else 0.0
+                if ok:
+                    broken = info
+                    break
+            if not ok and first is not None:
+                saved = predicted = first
         striction = solver.domain_violations > violations
         if not ok:
             formulation.u.x.array[:] = saved

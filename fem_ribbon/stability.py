@@ -138,8 +138,8 @@ def is_flat_and_straight(formulation, tol=1e-8):
     return formulation.comm.allreduce(local, op=MPI.MAX) <= tol
 
 
-def critical_mode(solver, amplitude=0.05):
-    """The lowest mode of the constrained Hessian at the current state, eta held (Zᵀ H Z of a
+def critical_mode(solver, index=0, amplitude=0.05):
+    """The index-th lowest mode of the constrained Hessian at the current state, eta held (Zᵀ H Z of a
     flat ribbon is zero along eta, which sets no shape), scaled so that its largest entry in x
     or q is `amplitude` (x in units of L, q a half-angle [rad]).
 
@@ -152,8 +152,8 @@ def critical_mode(solver, amplitude=0.05):
     n = fm.W.dofmap.index_map.size_global * fm.W.dofmap.index_map_bs
     if fm.comm.size > 1 or n > DENSE_DOFS:
         return None
-    values, shares, modes = constrained_hessian_modes(solver, 1, vectors=True, hold=("eta",),
-                                                      metric="shape")
-    mode = modes[:, 0]
+    values, shares, modes = constrained_hessian_modes(solver, index + 1, vectors=True,
+                                                      hold=("eta",), metric="shape")
+    mode = modes[:, index]
     shape = np.concatenate([_dofs(fm, [name]) for name in ("x", "q")])
-    return float(values[0]), shares[0], mode * (amplitude / np.max(np.abs(mode[shape])))
+    return float(values[index]), shares[index], mode * (amplitude / np.max(np.abs(mode[shape])))
