@@ -17,7 +17,7 @@ __all__ = ["EIGENVALUES", "PRIMAL_FIELDS", "DENSE_DOFS", "constrained_hessian_ei
 
 PRIMAL_FIELDS = ("x", "q", "omega", "eta", "s", "u")
 EIGENVALUES = 8  # how many of the lowest eigenvalues a stability record keeps
-DENSE_DOFS = 8000  # the dense check's limit: its matrices grow as dofs², its solve as dofs³
+DENSE_DOFS = 4000  # the dense check's limit: its matrices grow as dofs², its solve as dofs³
 
 
 def _dofs(formulation, names):
