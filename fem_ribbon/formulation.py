@@ -327,8 +327,7 @@ class Formulation:
             # an extremum of eta, e.g. a point of the two-fold symmetry axis.  At a solution the
             # multiplier vanishes (the shift is a symmetry), so the equilibrium is unchanged.
             lag += f["rho_phase"] * self._derivative(eta) * ds(START)
-        for name, tag in (("start", START), ("end", END)):
-            lag -= ufl.dot(self.c[f"{name}.force"], x) * ds(tag)  # dead force potential
+        lag += self.load_potential()
         if self.pinned:
             rho = f["rho"]
             self.pin_constants = {}
@@ -339,6 +338,11 @@ class Formulation:
                 b = [fem.Constant(self.mesh, np.asarray(r, dtype=PETSc.ScalarType)) for r in rows]
                 lag += (rho[0] * ufl.dot(b[0], q) + rho[1] * ufl.dot(b[1], q)) * ds(tag)
         return lag
+
+    def load_potential(self):
+        """−Σ F·x over the two ends: the potential of the dead end forces (UFL)."""
+        return -sum(ufl.dot(self.c[f"{name}.force"], self.f["x"]) * self.ds(tag)
+                    for name, tag in (("start", START), ("end", END)))
 
     def stiffness_form(self):
         """D W (ribbon, with the current width Constant) or B1 (rod) [N m²], as UFL."""

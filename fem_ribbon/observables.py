@@ -22,6 +22,8 @@ class Sampler:
         self._subs = {n: compat.collapse(formulation.W.sub(i))
                       for n, i in formulation.index.items()}
         self._energy = fem.form(formulation.energy_density * formulation.dx)
+        self._potential = fem.form(formulation.energy_density * formulation.dx
+                                   + formulation.load_potential())
         self._rotation_forms = None  # compiled on first use: most scenes never ask
 
     def field(self, name):
@@ -60,6 +62,12 @@ class Sampler:
     def energy(self):
         """Elastic energy E = ∫ e dS [J]."""
         return self.fm.comm.allreduce(fem.assemble_scalar(self._energy), op=MPI.SUM) \
+            * self.scales.energy
+
+    def potential(self):
+        """Total potential energy E − Σ F·x of the dead end forces [J]: what a stable
+        equilibrium minimises (dead end moments, not conservative, are left out)."""
+        return self.fm.comm.allreduce(fem.assemble_scalar(self._potential), op=MPI.SUM) \
             * self.scales.energy
 
     def stiffness(self):

@@ -93,7 +93,7 @@ def escape_saddle(formulation, solver, energy, mode, amplitudes=(0.1, 1.0), repo
                 best = (result.energy_end, sign, amplitude, fm.u.x.array.copy())
         if best is not None and best[0] < e_saddle - 1e-9 * abs(e_saddle):
             fm.u.x.array[:] = best[3]
-            report(f"fem_ribbon: left the saddle along its unstable mode: "
+            report(f"fem_ribbon: left the saddle along its unstable mode: potential "
                    f"E {e_saddle:.10g} -> {best[0]:.10g}")
             return {"escaped": True, "energy_saddle": e_saddle, "energy": best[0],
                     "side": best[1], "amplitude": best[2]}

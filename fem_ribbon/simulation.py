@@ -91,7 +91,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         """
         if not (stability or (dense and is_flat_and_straight(fm))):
             return False
-        checked["saddles_left"], checked["eigenvalues"] = leave_saddles(solver, sampler.energy, say)
+        checked["saddles_left"], checked["eigenvalues"] = leave_saddles(solver, sampler.potential, say)
         return any(d["escaped"] for d in checked["saddles_left"])
 
     def break_symmetry(index):
@@ -134,7 +134,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     failure, steps, relaxation, first = None, [], None, None
     if scene.data["initial"]["relax"]:
         fm.set_boundary_values(ramp_values(solve_scene, 0.0))  # relax the start of the path
-        relaxation = relax(fm, solver, sampler.energy, report=say)
+        relaxation = relax(fm, solver, sampler.potential, report=say)
         start_info["relaxation"] = dataclasses.asdict(relaxation)
         if not relaxation.converged:
             failure = SolveFailure("the relaxation of the start did not reach an equilibrium: "
@@ -151,7 +151,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     if failure is None:
         recover = None
         if scene.data["load"]["relax"]:
-            recover = lambda: relax(fm, solver, sampler.energy, nu_start=1e2,
+            recover = lambda: relax(fm, solver, sampler.potential, nu_start=1e2,
                                     report=lambda *a: None).converged
         try:
             steps = run_load_path(fm, solver, solve_scene, on_step, say, stops=stops,

@@ -110,15 +110,21 @@ def stability_record(ev):
 
 
 def leave_saddles(solver, energy, report=print, rounds=3):
-    """While the state has a negative eigenvalue, leave the saddle along its mode (escape_saddle).
+    """While the state has a negative eigenvalue, leave the saddle along its mode (escape_saddle);
+    `energy()` is the potential the escape must lower.
 
     Returns what was done and the EIGENVALUES lowest eigenvalues of the state left in place
     (None if the last escape was not checked), so a caller's record can reuse them.
     """
     from .relaxation import escape_saddle
     done = []
+    # a flat, straight state: eta sets no shape there (its directions are null, not unstable),
+    # and the dof metric's lowest modes are grid oscillations of omega (see critical_mode)
+    flat = is_flat_and_straight(solver.fm)
     for _ in range(rounds):
-        values, _, modes = constrained_hessian_modes(solver, EIGENVALUES, vectors=True)
+        values, _, modes = constrained_hessian_modes(solver, EIGENVALUES, vectors=True,
+                                                     hold=("eta",) if flat else (),
+                                                     metric="shape" if flat else "dofs")
         if stability_record(values)["negative"] == 0:
             return done, values
         report(f"fem_ribbon: the equilibrium is a saddle (lowest eigenvalue {values[0]:.3g})")

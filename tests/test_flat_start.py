@@ -88,3 +88,30 @@ def test_compression_from_rest_breaks_the_symmetry_and_is_the_clamped_elastica(m
         shortening = -o["end.displacement"][0] / L
         err = abs(-o["start_force"][0] / P_E / clamped_elastica_force(shortening) - 1.0)
         assert err < 1e-6, f"Δ/L = {shortening:.3f}: P off the closed form by {err:.2e}"
+
+
+@pytest.mark.parametrize("model", ["sadowsky", "wunderlich"])
+def test_column_above_euler_load_leaves_the_straight_saddle(model):
+    """A cantilever column under a dead axial force: the straight state stays an equilibrium for
+    every load, and Newton converges to it; above P_c = π² B/(4 L²) it is a saddle, which the
+    run detects and leaves for the buckled elastica, P/P_c = (2K(k)/π)², tip angle 2 arcsin k."""
+    from scipy.optimize import brentq
+    from scipy.special import ellipk
+    B = D * W
+    P_c = np.pi**2 * B / (4.0 * L**2)
+    scene = scene_from_dict({
+        "model": model, "ribbon": {"length": L, "width": W, "bending_modulus": D},
+        "end": {"type": "free"},
+        "load": {"steps": 3, "ramp": [{"parameter": "end.force", "start": [-0.6 * P_c, 0, 0],
+                                       "stop": [-1.5 * P_c, 0, 0]}]},
+        "mesh": {"elements": 24, "degree": 3},
+        "output": {"xdmf": False, "picture": False, "observables": ["energy", "end_rotation"]},
+    })
+    sim = run(scene, None, report=lambda *a: None)
+    assert sim.summary["converged"]
+    below, crossing, above = sim.summary["observables"]  # P/P_c = 0.9, 1.2, 1.5
+    assert below["end_rotation_angle"] < 1e-12 and "saddles_left" not in below, "stable below P_c"
+    assert crossing["saddles_left"][0]["escaped"], "above P_c the straight column is left"
+    m = brentq(lambda m: (2.0 * ellipk(m) / np.pi) ** 2 - 1.5, 1e-15, 1.0 - 1e-12)
+    err = abs(above["end_rotation_angle"] - 2.0 * np.arcsin(np.sqrt(m)))
+    assert err < 1e-7, f"tip angle off the elastica by {err:.2e} rad"
