@@ -97,7 +97,14 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     def break_symmetry(index):
         """From a flat, straight state that Newton cannot leave, step along its index-th
         critical mode."""
-        if not (dense and is_flat_and_straight(fm)):
+        if not is_flat_and_straight(fm):
+            return None
+        if not dense:
+            if index == 0:
+                say("fem_ribbon: Newton cannot leave this flat, straight state (a symmetric "
+                    "bifurcation); breaking the symmetry needs the dense Hessian, which runs on "
+                    f"one rank and up to {DENSE_DOFS} dofs: run serially, or give the scene an "
+                    "initial.perturbation")
             return None
         value, shares, mode = critical_mode(solver, index)
         fm.u.x.array[:] += mode
