@@ -35,8 +35,22 @@ XDMFFile = dolfinx.io.XDMFFile
 
 def quiet_jit_logs():
     """Silence the INFO lines that ffcx/cffi print for every JIT compilation."""
-    for name in ("ffcx", "UFL", "FFCX", "root", "distutils", "setuptools"):
+    for name in ("ffcx", "UFL", "FFCX", "distutils", "setuptools"):
         logging.getLogger(name).setLevel(logging.WARNING)
+    # cffi's build_ext logs through distutils on the root logger itself ("INFO:root: ...
+    # gcc ..."), and distutils sets the root level back to INFO at every compilation: filter
+    # those records instead (a filter on a logger sees what is logged on it directly)
+    root = logging.getLogger()
+    if not any(isinstance(f, _BuildLogFilter) for f in root.filters):
+        root.addFilter(_BuildLogFilter())
+
+
+class _BuildLogFilter(logging.Filter):
+    """Drops the sub-WARNING records of distutils/setuptools (the JIT's gcc lines)."""
+
+    def filter(self, record):
+        path = record.pathname.replace("\\", "/")
+        return record.levelno >= logging.WARNING or not ("distutils" in path or "setuptools" in path)
 
 
 def ufl_cell(gdim):

@@ -63,7 +63,8 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     dofs = fm.W.dofmap.index_map.size_global * fm.W.dofmap.index_map_bs
     say(f"fem_ribbon: model {scene.model}, {scene.data['mesh']['elements']} elements of degree "
         f"{fm.degree}, {dofs} dofs, {len(scene.ramps)} ramped parameter(s) in "
-        f"{scene.data['load']['steps']} step(s); forms compiled in {jit:.2f} s")
+        f"{scene.data['load']['steps']} step(s), {comm.size} MPI rank(s); forms compiled in "
+        f"{jit:.2f} s")
     files = {}
     out = Path(out) if out else None
     writer = None
