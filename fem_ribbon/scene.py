@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SceneError", "Scene", "End", "Ramp", "load_scene", "scene_from_dict",
+__all__ = ["SceneError", "held_taut", "Scene", "End", "Ramp", "load_scene", "scene_from_dict",
            "parse_override", "apply_overrides", "ramp_values", "snapshot_fractions", "DEFAULTS", "MODELS", "END_TYPES", "OBSERVABLES"]
 
 MODELS = ("sadowsky", "wunderlich", "sadowsky_corrected", "rod")
@@ -584,6 +584,31 @@ def scene_from_dict(given, source="<dict>"):
     return scene
 
 
+def _chords(scene):
+    """(t, ramp values, chord [m], |chord|) at every load step of a straight scene whose two ends
+    are held (clamped or pinned); nothing otherwise."""
+    d = scene.data
+    if d["closure"]["closed"] or (scene.is_ribbon and d["ribbon"]["geodesic_curvature"] != 0.0):
+        return
+    if "free" in (d["start"]["type"], d["end"]["type"]):
+        return
+    steps = d["load"]["steps"] if d["load"]["ramp"] else 1
+    for t in np.linspace(0.0, 1.0, steps + 1):
+        values = ramp_values(scene, t)
+        disp = {n: np.asarray(values.get(f"{n}.displacement", d[n]["displacement"]))
+                for n in ("start", "end")}
+        chord = np.array([scene.length, 0.0, 0.0]) + disp["end"] - disp["start"]
+        yield t, values, chord, float(np.linalg.norm(chord))
+
+
+def held_taut(scene, tol=1e-12):
+    """Whether a load step holds the ends exactly L apart: the centre-line is then the straight
+    chord and its axial tension is undetermined (no compliance takes it), a null pivot of every
+    Newton matrix there."""
+    return any(t > 0.0 and abs(reach - scene.length) <= tol * scene.length
+               for t, _, _, reach in _chords(scene))
+
+
 def _check_reach(scene, tol=1e-12):
     """Refuse end positions no inextensible ribbon reaches, at every load step of the path.
 
@@ -593,19 +618,10 @@ def _check_reach(scene, tol=1e-12):
     Either is a scene without an equilibrium, which Newton would only fail to find.
     """
     d = scene.data
-    if d["closure"]["closed"] or (scene.is_ribbon and d["ribbon"]["geodesic_curvature"] != 0.0):
-        return
-    held = [n for n in ("start", "end") if d[n]["type"] != "free"]
-    if len(held) < 2:
-        return
     from . import kinematics as kin
     L = scene.length
-    steps = d["load"]["steps"] if d["load"]["ramp"] else 1
-    for t in np.linspace(0.0, 1.0, steps + 1):
-        values = ramp_values(scene, t)
-        disp = {n: np.asarray(values.get(f"{n}.displacement", d[n]["displacement"])) for n in held}
-        chord = np.array([L, 0.0, 0.0]) + disp["end"] - disp["start"]
-        reach = float(np.linalg.norm(chord))
+    held = ("start", "end")
+    for t, values, chord, reach in _chords(scene):
         where = f"at load fraction {t:.4g}" if d["load"]["ramp"] else "as given"
         if reach > L * (1.0 + tol):
             _err("end.displacement", f"the held ends are {reach / L:.6g} L apart {where}; an "

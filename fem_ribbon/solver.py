@@ -15,7 +15,7 @@ import basix
 import dolfinx.fem as fem
 
 from . import compat
-from .scene import SceneError, ramp_values
+from .scene import SceneError, held_taut, ramp_values
 
 __all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
            "snes_reason_name"]
@@ -29,9 +29,14 @@ DEFAULT_OPTIONS = {
     "ksp_type": "preonly",
     "pc_type": "lu",
     "pc_factor_mat_solver_type": "mumps",
+    # MUMPS's workspace estimate falls short on long 1D meshes (INFOG(1) = -9 from a few
+    # hundred P1 elements on); memory is no concern at these sizes
+    "mat_mumps_icntl_14": 100,
 }
 
 
+# a failure whose last converged step has 1 - |eta' W|/2 below this says the striction line stopped it
+STRICTION_NEAR = 1e-3
 # lowest modes of a symmetric state tried as the direction that breaks its symmetry
 SYMMETRY_MODES = 3
 # cap of the eta shift mu = |F| of a far iterate, in units of the stiffness (fem_ribbon.units)
@@ -101,11 +106,20 @@ class NonlinearSolver:
 
     def _set_options(self, prefix, scene_options, command_line):
         opts = PETSc.Options()
+        # PETSc's options database is process-wide: a previous scene's options under this
+        # prefix would otherwise carry over into this one
+        for key in list(opts.getAll()):
+            if key.startswith(prefix):
+                opts.delValue(key)
         merged = dict(DEFAULT_OPTIONS)
         if self.fm.slope_bounded:  # the box on u needs a variational-inequality Newton
             merged["snes_type"] = "vinewtonrsls"
         # absolute tolerance on the residual, relative to the force scale stiffness / L² [N]
         merged["snes_atol"] = 1e-10 * self.fm.stiffness / self.fm.length**2
+        if held_taut(self.fm.scene):
+            # ends exactly L apart: the axial tension is a null pivot; MUMPS detects it and
+            # takes one of the equilibria (all differ only by that tension)
+            merged["mat_mumps_icntl_24"] = 1
         merged.update(scene_options)
         for key, value in merged.items():
             opts[prefix + key] = value
@@ -154,6 +168,19 @@ class NonlinearSolver:
         compat.assemble_matrix(J, self.J_form, bcs=self.fm.bcs)
         J.assemble()
 
+    def _factorization_error(self):
+        """What MUMPS said about a failed factorization (INFOG(1), INFOG(2)), or None."""
+        try:
+            F = self.snes.getKSP().getPC().getFactorMatrix()
+            info = F.getMumpsInfog(1), F.getMumpsInfog(2)
+        except PETSc.Error:  # another direct solver, or no factorization yet
+            return None
+        meaning = {-9: "workspace too small: raise solver.options.mat_mumps_icntl_14 (a "
+                       "percentage, e.g. 200)",
+                   -10: "numerically singular matrix",
+                   -13: "out of memory"}.get(info[0], "see the MUMPS manual")
+        return f"MUMPS INFOG(1) = {info[0]}, INFOG(2) = {info[1]}: {meaning}" if info[0] < 0 else None
+
     def _monitor(self, snes, it, norm):
         self.history.append((it, norm))
 
@@ -171,6 +198,7 @@ class NonlinearSolver:
             reason = PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
         self.solve_time += time.perf_counter() - t0
         if reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE:
+            self.last_error = self._factorization_error() or self.last_error
             # a failed factorization leaves the PC marked as failed, and every later solve of
             # this SNES would fail at once (as every smaller increment of a retry did): reset it
             self.snes.getKSP().reset()
@@ -238,10 +266,12 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         violations = solver.domain_violations
         predicted = formulation.u.x.array.copy()
         ok, its, res, reason = solver.solve()
-        if not ok and break_symmetry is not None and not broken:
-            # a symmetric state (a flat, straight strip) from which the load admits no nearby
-            # equilibrium, or only one along which Newton's matrix is singular: a bifurcation.
-            # The lowest modes are tried in turn; smaller increments start from the first.
+        if (not ok and break_symmetry is not None and not broken
+                and reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE):
+            # Newton's matrix is singular at a symmetric state (a flat, straight strip) from
+            # which the load admits no nearby symmetric equilibrium: a bifurcation.  (A step
+            # that is merely too long fails otherwise, and is halved.)  The lowest modes are
+            # tried in turn; smaller increments start from the first.
             broken, first = {"tried": True}, None
             for index in range(SYMMETRY_MODES):
                 formulation.u.x.array[:] = saved
@@ -262,20 +292,27 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         if not ok:
             formulation.u.x.array[:] = saved
             retries += 1
+            last = dt / 2.0 < dt_min or retries > load["max_retries"]
             report(f"  step at t = {t_new:.4g} failed ({snes_reason_name(reason)}, "
                    f"{its} iterations, residual {res:.3e}"
                    + (", striction line at an edge" if striction else "")
-                   + f"); retry {retries} with dt = {dt / 2:.3g}")
-            if dt / 2.0 < dt_min or retries > load["max_retries"]:
+                   + (")" if last else f"); retry {retries} with dt = {dt / 2:.3g}"))
+            if last:
                 formulation.u.x.array[:] = converged
                 formulation.set_boundary_values(ramp_values(scene, t))
+                slope = steps[-1].observables.get("max_abs_eta_prime_w", 0.0) if steps else 0.0
                 err = SolveFailure(
                     f"load step {len(steps) + 1} (t = {t_new:.6g}) did not converge: SNES reason "
                     f"{snes_reason_name(reason)} ({reason}) after {its} iterations, residual "
-                    f"{res:.3e}; increments down to {dt:.3g} (of {dt_nominal:.3g}) also failed"
+                    f"{res:.3e}"
+                    + (f"; increments down to {dt:.3g} (of {dt_nominal:.3g}) also failed"
+                       if retries > 1 else "")
                     + (f" ({solver.last_error})" if solver.last_error else "")
                     + ("; Newton steps were cut back where the striction line would reach an edge "
-                       "(|eta' W| -> 2)" if striction else ""),
+                       "(|eta' W| -> 2)" if striction else "")
+                    + (f"; at the last converged step the striction line is at an edge "
+                       f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model"
+                       if slope > 2.0 * (1.0 - STRICTION_NEAR) else ""),
                     reason=snes_reason_name(reason), step=len(steps) + 1, t=t_new, residual=res)
                 err.steps = steps
                 raise err
