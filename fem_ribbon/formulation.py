@@ -520,11 +520,17 @@ class Formulation:
         Omega = sum(w * np.asarray(e) for w, e in zip(helix, kin.E))
         rate = np.linalg.norm(Omega)
 
+        # a closed ribbon's start carries its half-turns as a uniform twist about d3: the
+        # closure fixes the frame at L only up to whole turns, and the start's own quaternion
+        # picks which (closure_sign), so an untwisted start would close untwisted (Lk = 0)
+        twist = np.pi * self.half_turns / L if self.closed else 0.0
+
         def frame(S):
             if init["shape"] == "helix":  # constant material strains: q = exp(S Omega / 2)
                 qr = kin.rotation_quaternion(Omega / rate, rate * S, np.cos, np.sin)
             else:
                 qr = reference_quaternion(kg, S)
+            qr = kin.qmul(qr, kin.rotation_quaternion(kin.E[2], twist * S, np.cos, np.sin))
             qp = kin.rotation_quaternion(axis, eps * shape(mode * np.pi * S / L), np.cos, np.sin)
             return kin.qmul(qp, qr)
 

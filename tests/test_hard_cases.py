@@ -303,7 +303,12 @@ def check_pinned_elastica(sim, expect):
         delta = -np.ravel(row.get("end.displacement", s.end("end").displacement))[0] / L
         alpha = _alpha_of_shortening(delta)
         if alpha == 0.0:
-            errors = {"deflection": row["midspan_deflection"] / L,
+            # held at exactly its length, the strip's shortening is second order in its
+            # deflection w: Newton's residual r (the end-to-end row) leaves w ~ sqrt(r L), so
+            # the straight state is only resolved to the square root of the solver tolerance
+            # (the energy, ~ w², to the tolerance itself)
+            atol = 1e-10  # the solver's snes_atol in units of B/L² (fem_ribbon.solver)
+            errors = {"deflection": row["midspan_deflection"] / L / (4.0 * np.sqrt(atol) / expect["tol"]),
                       "energy": abs(row["energy"]) * L / B}
         else:
             ref = exact.elastica_pinned(alpha)
