@@ -1,4 +1,5 @@
-"""Command line: `fem-ribbon run SCENE --out DIR [--set k=v ...] [-snes_* ...]`, `demo`, `check`."""
+"""Command line: `fem-ribbon run SCENE --out DIR [--set k=v ...] [-snes_* ...]`, `demo`, `check`,
+`keys`."""
 import argparse
 import json
 import sys
@@ -47,6 +48,7 @@ def _parser():
     c = sub.add_parser("check", help="validate a scene and print it with every default resolved")
     c.add_argument("scene")
     c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    sub.add_parser("keys", help="print the table of scene keys (markdown, as in the README)")
     d = sub.add_parser("demo", help="the flagship demo: a helical Wunderlich ribbon (embedded scene)")
     d.add_argument("--out", default="fem_ribbon_demo", help="output directory")
     d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
@@ -58,7 +60,10 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     ours, petsc = _split_petsc(argv)
     args = _parser().parse_args(ours)
-    from .scene import SceneError, load_scene
+    from .scene import SceneError, load_scene, markdown_table
+    if args.command == "keys":
+        print(markdown_table(), end="")
+        return 0
     try:
         if args.command == "demo":
             path = resources.files("fem_ribbon").joinpath("scenes/helical_ribbon.toml")

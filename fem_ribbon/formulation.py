@@ -130,27 +130,26 @@ class Formulation:
         self.comm = comm
         self.is_ribbon = scene.is_ribbon
         self.has_eta = scene.has_eta  # False for 'sadowsky_corrected' (a ribbon without eta)
-        mesh_d = scene.data["mesh"]
-        self.degree = k = mesh_d["degree"]
+        mesh_d = scene.mesh
+        self.degree = k = mesh_d.degree
         self.length = L = scene.length
-        self.mesh = compat.interval_mesh_3d(comm, mesh_d["elements"], L,
-                                            graded_vertices(mesh_d["elements"], L,
-                                                            mesh_d["refine_at"], mesh_d["grading"]))
-        self.kappa_g = scene.ribbon["geodesic_curvature"] if self.is_ribbon else 0.0
-        self.pinned = [n for n in ("start", "end") if scene.end(n).type == "pinned"]
-        closure = scene.data["closure"]
-        self.closed = closure["closed"]
-        self.half_turns = closure["half_turns"]
+        self.mesh = compat.interval_mesh_3d(comm, mesh_d.elements, L,
+                                            graded_vertices(mesh_d.elements, L,
+                                                            mesh_d.refine_at, mesh_d.grading))
+        self.kappa_g = scene.ribbon.geodesic_curvature if self.is_ribbon else 0.0
+        self.pinned = [n for n, e in scene.ends.items() if e.type == "pinned"]
+        self.closed = scene.closure.closed
+        self.half_turns = scene.closure.half_turns
         self.closure_sign = 1.0  # q(L) = ±q(0) h: the sign the starting state has
         # Sadowsky's eta is algebraic: only Wunderlich's eta needs the seam condition
         self.seam_eta = self.closed and self.is_ribbon and scene.model == "wunderlich"
         # mesh.eta_slope = "tanh": eta' W = 2 tanh(s) with s an unknown, so |eta' W| < 2 always;
         # "bounded": eta' W = 2u with the box |u| <= slope_bound on the dofs of u
         wunderlich = self.is_ribbon and scene.model == "wunderlich"
-        slope_mode = mesh_d["eta_slope"] if wunderlich else "direct"
+        slope_mode = mesh_d.eta_slope if wunderlich else "direct"
         self.slope_variable = slope_mode == "tanh"
         self.slope_bounded = slope_mode == "bounded"
-        self.slope_bound = mesh_d["slope_bound"]
+        self.slope_bound = mesh_d.slope_bound
         self._build_space(k)
         self._build_measures(k)
         self._build_constants()
@@ -223,19 +222,19 @@ class Formulation:
         self.c = {}
         if self.is_ribbon:
             r = sc.ribbon
-            self.c["ribbon.width"] = C(r["width"])
-            self.c["ribbon.natural_curvature"] = C(r["natural_curvature"])
-            self.stiffness = r["bending_modulus"] * r["width"]  # D W [N m²] at the scene's width
+            self.c["ribbon.width"] = C(r.width)
+            self.c["ribbon.natural_curvature"] = C(r.natural_curvature)
+            self.stiffness = r.bending_modulus * r.width  # D W [N m²] at the scene's width
         else:
             rod = sc.rod
-            self.c["rod.natural_strains"] = C(rod["natural_strains"])
-            self.stiffness = rod["bending_stiffness"][0]
-        self.c["mesh.strain_penalty"] = C(sc.data["mesh"]["strain_penalty"])
+            self.c["rod.natural_strains"] = C(rod.natural_strains)
+            self.stiffness = rod.bending_stiffness[0]
+        self.c["mesh.strain_penalty"] = C(sc.mesh.strain_penalty)
         self.c["relaxation.viscosity"] = C(0.0)  # nu of the proximal term (0: no term)
         self.c["solver.eta_shift"] = C(0.0)  # mu of the Newton matrix's eta shift (_eta_shift)
         self.anchor = fem.Function(self.W, name="anchor")  # u_k of the proximal term
         for name in ("start", "end"):
-            e = sc.end(name)
+            e = sc.ends[name]
             self.c[f"{name}.force"] = C(e.force)
             self.c[f"{name}.moment"] = C(e.moment)
 
@@ -273,12 +272,12 @@ class Formulation:
             eta_prime = (2.0 * self.f["u"] / self.c["ribbon.width"] if self.slope_bounded
                          else self._derivative(eta))
             return ribbon_energy_density(self.scene.model, omega[0], eta, eta_prime,
-                                         r["bending_modulus"], self.c["ribbon.width"],
+                                         r.bending_modulus, self.c["ribbon.width"],
                                          self.kappa_g, (Kr[0], Kr[1], Kr[2]),
-                                         r["poisson_ratio"], ops.UFL,
+                                         r.poisson_ratio, ops.UFL,
                                          slope=self.f["s"] if self.slope_variable else None)
         rod = self.scene.rod
-        B = tuple(rod["bending_stiffness"]) + (rod["twisting_stiffness"],)
+        B = tuple(rod.bending_stiffness) + (rod.twisting_stiffness,)
         wr = self.c["rod.natural_strains"]
         return rod_energy_density(_vec(omega, 3), B, (wr[0], wr[1], wr[2]))
 
@@ -335,7 +334,7 @@ class Formulation:
             for name in self.pinned:
                 tag = START if name == "start" else END
                 S0 = 0.0 if name == "start" else self.length
-                rows = pin_rows(reference_quaternion(self.kappa_g, S0), self.scene.end(name).pin_axis)
+                rows = pin_rows(reference_quaternion(self.kappa_g, S0), self.scene.ends[name].pin_axis)
                 b = [fem.Constant(self.mesh, np.asarray(r, dtype=PETSc.ScalarType)) for r in rows]
                 lag += (rho[0] * ufl.dot(b[0], q) + rho[1] * ufl.dot(b[1], q)) * ds(tag)
         return lag
@@ -343,13 +342,13 @@ class Formulation:
     def stiffness_form(self):
         """D W (ribbon, with the current width Constant) or B1 (rod) [N m²], as UFL."""
         if self.is_ribbon:
-            return self.scene.ribbon["bending_modulus"] * self.c["ribbon.width"]
+            return self.scene.ribbon.bending_modulus * self.c["ribbon.width"]
         return self.stiffness
 
     def current_stiffness(self):
         """D W at the current width (ribbon) or B1 (rod) [N m²]: the energy normalization."""
         if self.is_ribbon:
-            return self.scene.ribbon["bending_modulus"] * float(self.c["ribbon.width"].value)
+            return self.scene.ribbon.bending_modulus * float(self.c["ribbon.width"].value)
         return self.stiffness
 
     def _proximal_term(self):
@@ -436,7 +435,7 @@ class Formulation:
         self.bc_values = {}
         self.bcs = []
         for name in ("start", "end"):
-            e = self.scene.end(name)
+            e = self.scene.ends[name]
             S0 = 0.0 if name == "start" else self.length
             if e.type == "free" and not (self.closed and name == "end"):
                 continue
@@ -481,7 +480,7 @@ class Formulation:
             k = self.half_turns
             h = (np.cos(0.5 * np.pi * k),) + tuple(np.sin(0.5 * np.pi * k) * np.asarray(kin.E[2]))
             return X0, self.closure_sign * np.asarray(kin.qmul(tuple(q0), h), float)
-        e = self.scene.end(name)
+        e = self.scene.ends[name]
         S0 = 0.0 if name == "start" else self.length
         disp = np.asarray(params.get(f"{name}.displacement", e.displacement), float)
         angle = float(np.ravel(params.get(f"{name}.rotation_angle", e.rotation_angle))[0])
@@ -507,24 +506,24 @@ class Formulation:
     # -- initial state ----------------------------------------------------------------------
     def set_reference_state(self):
         """Start from the reference configuration, plus the scene's rotation perturbation."""
-        init = self.scene.data["initial"]
+        init = self.scene.initial
         L, kg = self.length, self.kappa_g
-        eps, axis, mode = init["perturbation"], init["perturbation_axis"], init["perturbation_mode"]
-        shape = np.cos if init["perturbation_shape"] == "cos" else np.sin
+        eps, axis, mode = init.perturbation, init.perturbation_axis, init.perturbation_mode
+        shape = np.cos if init.perturbation_shape == "cos" else np.sin
 
-        helix = np.asarray(init["helix_strains"], float)
+        helix = np.asarray(init.helix_strains, float)
         Omega = sum(w * np.asarray(e) for w, e in zip(helix, kin.E))
         rate = np.linalg.norm(Omega)
 
         def frame(S):
-            if init["shape"] == "helix":  # constant material strains: q = exp(S Omega / 2)
+            if init.shape == "helix":  # constant material strains: q = exp(S Omega / 2)
                 qr = kin.rotation_quaternion(Omega / rate, rate * S, np.cos, np.sin)
             else:
                 qr = reference_quaternion(kg, S)
             qp = kin.rotation_quaternion(axis, eps * shape(mode * np.pi * S / L), np.cos, np.sin)
             return kin.qmul(qp, qr)
 
-        self.set_frame_state(frame, init["eta"])
+        self.set_frame_state(frame, init.eta)
 
     def set_frame_state(self, frame, eta=0.0):
         """Start from a frame S -> quaternion (numpy), x = ∫ d3 from x(0) = 0, and eta (a

@@ -128,9 +128,9 @@ def observe(sampler, names, scene, solver=None):
         elif name == "elastica":
             out.update(_elastica(sampler, ends, L))
         elif name == "linking":
-            out.update(linking(sampler, 16 * scene.data["mesh"]["elements"] + 1))
+            out.update(linking(sampler, 16 * scene.mesh.elements + 1))
         elif name == "symmetry":
-            out.update(symmetry(sampler, 8 * scene.data["mesh"]["elements"] + 1))
+            out.update(symmetry(sampler, 8 * scene.mesh.elements + 1))
         elif name == "unresolved_rotation":
             out["unresolved_rotation"] = sampler.unresolved_rotation()
             out["min_quaternion_norm"] = sampler.min_quaternion_norm()

@@ -54,16 +54,16 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     fm = Formulation(scene, comm)
     solve_scene = fm.scene  # dimensionless (fem_ribbon.units): the load path runs on it
     start_info = (initial or set_start)(fm) or {}
-    solver = NonlinearSolver(fm, scene.data["solver"]["prefix"], scene.data["solver"]["options"],
+    solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options,
                              petsc_options)
     t_jit = time.perf_counter()
     sampler = Sampler(fm)  # these compile the energy form and the output expressions
     fields = OutputFields(fm)
     jit = solver.jit_time + (time.perf_counter() - t_jit)
     dofs = fm.W.dofmap.index_map.size_global * fm.W.dofmap.index_map_bs
-    say(f"fem_ribbon: model {scene.model}, {scene.data['mesh']['elements']} elements of degree "
+    say(f"fem_ribbon: model {scene.model}, {scene.mesh.elements} elements of degree "
         f"{fm.degree}, {dofs} dofs, {len(scene.ramps)} ramped parameter(s) in "
-        f"{scene.data['load']['steps']} step(s); forms compiled in {jit:.2f} s")
+        f"{scene.load.steps} step(s); forms compiled in {jit:.2f} s")
     files = {}
     out = Path(out) if out else None
     writer = None
@@ -71,12 +71,12 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         if comm.rank == 0:
             out.mkdir(parents=True, exist_ok=True)
         comm.barrier()
-        if scene.data["output"]["xdmf"]:
+        if scene.output.xdmf:
             files["xdmf"] = str(out / "ribbon.xdmf")
             writer = XDMFWriter(files["xdmf"], fields)
-    names = scene.data["output"]["observables"]
+    names = scene.output.observables
     stops = snapshot_fractions(scene)
-    stability = scene.data["output"]["stability"] and comm.size == 1
+    stability = scene.output.stability and comm.size == 1
     dense = comm.size == 1 and dofs <= DENSE_DOFS  # where the dense Hessian check can run
 
     # saddles left at the current state, and its eigenvalues, for the step's observables
@@ -130,7 +130,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     on_step.done = []
 
     failure, steps, relaxation, first = None, [], None, None
-    if scene.data["initial"]["relax"]:
+    if scene.initial.relax:
         fm.set_boundary_values(ramp_values(solve_scene, 0.0))  # relax the start of the path
         relaxation = relax(fm, solver, sampler.energy, report=say)
         start_info["relaxation"] = dataclasses.asdict(relaxation)
@@ -148,7 +148,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
                              on_step(values, 0.0))
     if failure is None:
         recover = None
-        if scene.data["load"]["relax"]:
+        if scene.load.relax:
             recover = lambda: relax(fm, solver, sampler.energy, nu_start=1e2,
                                     report=lambda *a: None).converged
         try:
@@ -173,7 +173,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     sim = Simulation(summary, fm, solver, sampler, fields, steps, files)
     if out:
         fields.update()
-        if scene.data["output"]["picture"] and steps:
+        if scene.output.picture and steps:
             try:
                 picture(sim, out / "ribbon.png")
                 files["picture"] = str(out / "ribbon.png")
@@ -183,7 +183,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         if comm.rank == 0 and steps:
             files["table"] = str(out / "table.csv")
             write_table(files["table"], summary["observables"])
-            plots = scene.data["output"]["plots"]
+            plots = scene.output.plots
             if plots:
                 files["plots"], errors = plot_observables(out, summary["observables"], plots)
                 if errors:
@@ -223,12 +223,12 @@ def _snapshot(scene, fm, sampler, fields, values, out, say):
     tag = f"{r.parameter.replace('.', '_')}_{v:.6g}"
     files = {}
     fields.update()
-    if scene.data["output"]["xdmf"]:
+    if scene.output.xdmf:
         files["xdmf"] = str(out / f"snapshot_{tag}.xdmf")
         w = XDMFWriter(files["xdmf"], fields)
         w.write(0.0)
         w.close()
-    if scene.data["output"]["picture"]:
+    if scene.output.picture:
         files["picture"] = str(out / f"snapshot_{tag}.png")
         try:
             title = f"{scene.model}, {r.parameter} = {v:.4g}: E = {sampler.energy():.6g}"
@@ -251,7 +251,7 @@ def _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start):
         "newton_iterations": int(sum(st.iterations for st in steps)),
         "load_steps": len(steps),
         "wall_time_s": {"jit": jit, "solve": solver.solve_time, "total": total},
-        "n_elements": scene.data["mesh"]["elements"],
+        "n_elements": scene.mesh.elements,
         "degree": fm.degree,
         "dofs": dofs,
         "mpi_ranks": fm.comm.size,
@@ -279,7 +279,7 @@ def picture(sim, path, n=None):
 def render_state(fm, sampler, fields, path, title, n=None):
     """Render the formulation's current state to a PNG (in a child process: VTK + dolfinx)."""
     from .results.render_process import render_ribbon_in_subprocess
-    n = n or min(2001, 8 * fm.scene.data["mesh"]["elements"] + 1)
+    n = n or min(2001, 8 * fm.scene.mesh.elements + 1)
     L = sampler.length  # [m]: the sampler and the fields answer in the user's units
     S = np.linspace(0.0, L, n)
     v = sampler.at(S, names=("x", "q", "eta"))  # the degree-k state, not its P1 copy

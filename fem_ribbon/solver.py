@@ -211,17 +211,17 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     with the converged steps attached as `.steps`, and the formulation holds the last
     converged state, so nothing computed is lost.
     """
-    load = scene.data["load"]
-    n_steps = load["steps"] if scene.ramps else 1
+    load = scene.load
+    n_steps = load.steps if scene.ramps else 1
     dt_nominal = 1.0 / n_steps
     dt, t, steps, retries, previous = dt_nominal, 0.0, [], 0, None
     broken = None  # what break_symmetry did from the current state (once per state)
     converged = formulation.u.x.array.copy()  # restored if the path stops
     # a path that stalls below dt_min has failed; without ramps a smaller step changes nothing
-    dt_min = dt_nominal / 2.0 ** load["max_retries"] if scene.ramps else dt_nominal
+    dt_min = dt_nominal / 2.0 ** load.max_retries if scene.ramps else dt_nominal
     while t < 1.0 - 1e-12:
         next_grid = (np.floor(t / dt_nominal + 1e-9) + 1.0) * dt_nominal
-        t_new = min(1.0, t + dt) if load["adaptive"] else min(1.0, t + dt, next_grid)
+        t_new = min(1.0, t + dt) if load.adaptive else min(1.0, t + dt, next_grid)
         t_new = min([t_new] + [s for s in stops if s > t + 1e-12])
         values = ramp_values(scene, t_new)
         saved = formulation.u.x.array.copy()
@@ -264,7 +264,7 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
                    f"{its} iterations, residual {res:.3e}"
                    + (", striction line at an edge" if striction else "")
                    + f"); retry {retries} with dt = {dt / 2:.3g}")
-            if dt / 2.0 < dt_min or retries > load["max_retries"]:
+            if dt / 2.0 < dt_min or retries > load.max_retries:
                 formulation.u.x.array[:] = converged
                 formulation.set_boundary_values(ramp_values(scene, t))
                 err = SolveFailure(
@@ -293,9 +293,9 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         steps.append(LoadStep(len(steps) + 1, t, recorded, its, float(res), retries, obs))
         report(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"
                + "".join(f"  {k} = {_fmt(v)}" for k, v in list(obs.items())[:3]))
-        if load["adaptive"] and its <= 4:
+        if load.adaptive and its <= 4:
             dt = min(2.0 * dt, 4 * dt_nominal)
-        elif not load["adaptive"]:
+        elif not load.adaptive:
             dt = min(2.0 * dt, dt_nominal)
         retries = 0
     return steps

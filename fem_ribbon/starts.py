@@ -24,7 +24,7 @@ HALF_TURN = (0.0, 1.0, 0.0, 0.0)  # rotation by pi about E3 = e_x
 
 def set_start(formulation):
     """Set the scene's starting state (initial.shape): reference, helix or mobius."""
-    if formulation.scene.data["initial"]["shape"] == "mobius":
+    if formulation.scene.initial.shape == "mobius":
         return mobius_start(formulation)
     formulation.set_reference_state()
     return {}

@@ -15,32 +15,28 @@ the formulation and the solver see only that twin, and every result is mapped ba
 user's units (`Scales.to_user`).  A quantity's dimension is a pair (a, b): its value in the
 user's units is the dimensionless value times L^a B^b.
 """
-import copy
 import dataclasses
 import math
+from dataclasses import replace
 
-from .scene import SceneError
+from .schema import UNIT_POWERS, SceneError, specs_of
+from .scene_tables import TABLES
 
 __all__ = ["Scales", "scales_of", "nondimensional", "dimensional", "DIMENSIONS", "FIELD_DIMENSIONS",
            "OBSERVABLE_DIMENSIONS", "ONE", "LENGTH", "FORCE", "MOMENT", "CURVATURE"]
 
-ONE, LENGTH, CURVATURE = (0, 0), (1, 0), (-1, 0)
-STIFFNESS = (0, 1)            # B [N m²]
-FORCE = (-2, 1)               # B / L² [N]
-MOMENT = ENERGY = (-1, 1)     # B / L [N m], [J]
-MODULUS = (-1, 1)             # D [N m] = B / L
-DENSITY = (-2, 1)             # energy per unit length [J/m]
+ONE, LENGTH, CURVATURE = UNIT_POWERS["-"], UNIT_POWERS["m"], UNIT_POWERS["1/m"]
+STIFFNESS = UNIT_POWERS["N m^2"]  # B [N m²]
+FORCE = UNIT_POWERS["N"]          # B / L² [N]
+MOMENT = ENERGY = (-1, 1)         # B / L [N m], [J]
+MODULUS = UNIT_POWERS["N m"]      # D [N m] = B / L
+DENSITY = (-2, 1)                 # energy per unit length [J/m]
 
-# Every dimensional key of a validated scene (others are dimensionless).
-DIMENSIONS = {
-    "ribbon.length": LENGTH, "ribbon.width": LENGTH, "ribbon.bending_modulus": MODULUS,
-    "ribbon.geodesic_curvature": CURVATURE, "ribbon.natural_curvature": CURVATURE,
-    "rod.bending_stiffness": STIFFNESS, "rod.twisting_stiffness": STIFFNESS,
-    "rod.natural_strains": CURVATURE,
-    "start.displacement": LENGTH, "end.displacement": LENGTH,
-    "start.force": FORCE, "end.force": FORCE, "start.moment": MOMENT, "end.moment": MOMENT,
-    "mesh.refine_at": LENGTH, "initial.helix_strains": CURVATURE,
-}
+# Every dimensional key of a validated scene, from the units of the schema (others are
+# dimensionless); Y and h are not rescaled: the twin carries the resolved D alone.
+DIMENSIONS = {f"{section}.{name}": spec.dimension for section, (cls, _) in TABLES.items()
+              for name, spec in specs_of(cls).items()
+              if spec.dimension != ONE and name not in ("youngs_modulus", "thickness")}
 
 # Unknowns and output fields of the formulation.
 FIELD_DIMENSIONS = {
@@ -103,8 +99,8 @@ def _scaled(value, factor):
 def scales_of(scene):
     """The scales of a validated scene (scene validation keeps them inside floating point)."""
     if scene.is_ribbon:
-        return Scales(scene.length, scene.ribbon["bending_modulus"] * scene.ribbon["width"])
-    return Scales(scene.length, scene.rod["bending_stiffness"][0])
+        return Scales(scene.length, scene.ribbon.bending_modulus * scene.ribbon.width)
+    return Scales(scene.length, scene.rod.bending_stiffness[0])
 
 
 def nondimensional(scene, scales=None):
@@ -121,28 +117,31 @@ def dimensional(scene, scales):
 
 def _rescaled(scene, convert):
     """A copy of a validated scene with every dimensional value passed through convert(value, dim)."""
-    from .scene import Scene
-    d = copy.deepcopy(scene.data)
+    changes = {}
     for key, dim in DIMENSIONS.items():
         section, name = key.split(".")
-        if name in d[section] and d[section][name] is not None:
-            d[section][name] = _checked(key, convert(d[section][name], dim))
-    d["ribbon"]["youngs_modulus"] = d["ribbon"]["thickness"] = None  # D is resolved
-    for i, r in enumerate(d["load"]["ramp"]):
-        dim = DIMENSIONS.get(r["parameter"], ONE)
-        for end in ("start", "stop"):
-            r[end] = _checked(f"load.ramp[{i}].{end}", convert(r[end], dim))
-    if d["output"]["snapshots"]:
-        dim = DIMENSIONS.get(d["load"]["ramp"][0]["parameter"], ONE)
-        d["output"]["snapshots"] = _checked("output.snapshots",
-                                            convert(d["output"]["snapshots"], dim))
-    return Scene(data=d, source=scene.source)
+        value = getattr(getattr(scene, section), name)
+        if value is not None:
+            changes.setdefault(section, {})[name] = _checked(key, convert(value, dim), value)
+    tables = {section: replace(getattr(scene, section), **values)
+              for section, values in changes.items()}
+    tables["ribbon"] = replace(tables["ribbon"], youngs_modulus=None, thickness=None)  # D is resolved
+    dims = [DIMENSIONS.get(r.parameter, ONE) for r in scene.ramps]
+    ramps = tuple(replace(r, **{end: _checked(f"load.ramp[{i}].{end}", convert(getattr(r, end), dim),
+                                              getattr(r, end)) for end in ("start", "stop")})
+                  for i, (r, dim) in enumerate(zip(scene.ramps, dims)))
+    snapshots = scene.output.snapshots
+    if snapshots:
+        snapshots = _checked("output.snapshots", convert(snapshots, dims[0]), snapshots)
+    return replace(scene, load=replace(scene.load, ramp=ramps),
+                   output=replace(scene.output, snapshots=snapshots), **tables)
 
 
-def _checked(key, value):
-    """A scaled value that stayed finite, else a SceneError naming the key."""
+def _checked(key, value, original):
+    """A scaled value that stayed finite (a tuple where the original was), else a SceneError
+    naming the key."""
     flat = value if isinstance(value, list) else [value]
     if any(not math.isfinite(v) for v in flat if isinstance(v, float)):
         raise SceneError(f"scene parameter '{key}': not finite once divided by the scene's "
                          "scale (L or B/L²); the value is out of proportion with the ribbon")
-    return value
+    return tuple(value) if isinstance(original, tuple) else value

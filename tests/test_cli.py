@@ -64,3 +64,9 @@ def test_unusable_value_exits_2_without_traceback(tmp_path, setting, key):
 def test_check_prints_resolved_scene():
     r = cli("check", ELASTICA)
     assert r.returncode == 0 and json.loads(r.stdout)["model"] == "wunderlich"
+
+
+def test_keys_prints_the_scene_key_table():
+    from fem_ribbon.scene import markdown_table
+    r = cli("keys")
+    assert r.returncode == 0 and r.stdout == markdown_table(), r.stderr

@@ -137,7 +137,7 @@ def test_scene_restricted_to_flat_rectangular_ribbons(changes, key):
 def test_scene_resolves_without_eta():
     s = scene_from_dict({**BASE, "start": {"type": "clamped", "eta": 0.0}})
     assert s.is_ribbon and not s.has_eta
-    assert s.data["start"]["eta"] == "natural" and s.data["end"]["eta"] == "natural"
+    assert s.start.eta == "natural" and s.end.eta == "natural"
 
 
 # -- 1. where |omega1| >> |omega3| it is Sadowsky's model -------------------------------------

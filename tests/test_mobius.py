@@ -94,7 +94,7 @@ def test_slope_is_collocated_and_the_surface_valid(band):
     from_s = fem.Expression(2.0 * ufl.tanh(fm.f["s"]), ends).eval(cells)
     # a constraint row's residual is (GLL weight h/2) x gap, below snes_atol at convergence
     h = np.min(np.diff(np.sort(fm.mesh.geometry.x[:, 0])))
-    tol = float(fm.scene.data["solver"]["options"]["snes_atol"]) / (0.5 * h) * W
+    tol = float(fm.scene.solver.options["snes_atol"]) / (0.5 * h) * W
     assert np.max(np.abs(from_eta - from_s)) < tol, np.max(np.abs(from_eta - from_s))
     inside = fem.Expression(W * fm.f["eta"].dx(0), np.linspace(0, 1, 11)[:, None]).eval(cells)
     assert np.max(np.abs(inside)) < 2.0

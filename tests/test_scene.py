@@ -1,7 +1,8 @@
 """Scene validation: bad input fails before any solve, naming the parameter."""
 import pytest
 
-from fem_ribbon.scene import SceneError, scene_from_dict, load_scene, apply_overrides
+from conftest import ROOT
+from fem_ribbon.scene import SceneError, scene_from_dict, load_scene, apply_overrides, markdown_table
 
 BASE = {"model": "wunderlich", "ribbon": {"length": 1.0, "width": 0.1},
         "start": {"type": "clamped"}, "end": {"type": "free"}}
@@ -69,14 +70,14 @@ def test_defaults_resolved_and_units():
 def test_bending_modulus_from_youngs_modulus():
     s = scene_from_dict(with_(ribbon__youngs_modulus=2e9, ribbon__thickness=1e-3,
                               ribbon__poisson_ratio=0.3))
-    assert abs(s.ribbon["bending_modulus"] - 2e9 * 1e-9 / (12 * (1 - 0.09))) < 1e-12
+    assert abs(s.ribbon.bending_modulus - 2e9 * 1e-9 / (12 * (1 - 0.09))) < 1e-12
 
 
 def test_overrides(tmp_path):
     p = tmp_path / "s.toml"
     p.write_text('model = "sadowsky"\n[ribbon]\nwidth = 0.1\n[end]\ntype = "free"\n')
     s = load_scene(p, ["mesh.elements=17", "model=rod"])
-    assert s.data["mesh"]["elements"] == 17 and s.model == "rod"
+    assert s.mesh.elements == 17 and s.model == "rod"
 
 
 def test_missing_and_invalid_files(tmp_path):
@@ -110,3 +111,11 @@ def test_a_ramp_that_reaches_past_L_is_refused_at_its_step():
 def test_pure_twist_is_accepted_where_a_model_can_take_it():
     for model in ("rod", "sadowsky_corrected"):
         scene_from_dict(dict(BASE, model=model, end={"type": "clamped", "rotation_angle": 0.3}))
+
+
+def test_readme_key_table_is_the_one_generated_from_the_schema():
+    readme = (ROOT / "README.md").read_text()
+    table = markdown_table()
+    assert table in readme, "README.md's scene-key table is stale: paste `fem-ribbon keys`"
+    rows = [line for line in readme.splitlines() if line.startswith("| `")]
+    assert len(rows) == table.count("\n| `"), "README.md has scene-key rows the schema lacks"

@@ -238,10 +238,10 @@ def test_counts_are_whole_numbers(key):
 @pytest.mark.parametrize("axis", [[1e300, 1e300, 0.0], [1e-320, 0.0, 0.0]])
 def test_huge_and_tiny_axes_are_normalized(axis):
     s = scene_from_dict(_scene(initial={"perturbation_axis": axis}))
-    assert abs(sum(c * c for c in s.data["initial"]["perturbation_axis"]) - 1.0) < 1e-12
+    assert abs(sum(c * c for c in s.initial.perturbation_axis) - 1.0) < 1e-12
 
 
 def test_steel_strip_from_youngs_modulus():
     s = scene_from_dict(_scene(ribbon={"length": 1e-3, "width": 1e-4, "youngs_modulus": 2e11,
                                        "thickness": 1e-6, "poisson_ratio": 0.3}))
-    assert 0 < s.ribbon["bending_modulus"] < 1e-7
+    assert 0 < s.ribbon.bending_modulus < 1e-7

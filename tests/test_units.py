@@ -24,7 +24,7 @@ UNITS = [(1.0, 20.0), (5e-2, 1e-5), (1e-6, 1e-12), (1e-3, 1e-9), (1e3, 1e9), (1.
 
 def dimensionless_run(L, D):
     """Solve the twin expressed with length L and modulus D; return results in units of L, B."""
-    W = TWIN.ribbon["width"] * L
+    W = TWIN.ribbon.width * L
     scales = Scales(L, D * W)
     scene = scene_from_dict(dimensional(TWIN, scales).as_dict())  # validated like a user's file
     sim = run(scene, None, report=lambda *a: None)
@@ -57,8 +57,8 @@ def test_same_dimensionless_results_to_1e10(runs, key):
 
 def test_twin_of_a_twin_is_itself():
     again = nondimensional(TWIN)
-    assert again.ribbon["length"] == 1.0
-    assert abs(again.ribbon["bending_modulus"] * again.ribbon["width"] - 1.0) < 4 * np.finfo(float).eps
+    assert again.ribbon.length == 1.0
+    assert abs(again.ribbon.bending_modulus * again.ribbon.width - 1.0) < 4 * np.finfo(float).eps
 
 
 @pytest.mark.parametrize("ribbon", [{"length": 1e300}, {"length": 1e-300, "width": 1e-301}])

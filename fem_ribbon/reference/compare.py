@@ -14,14 +14,14 @@ __all__ = ["bvp_from_simulation"]
 def bvp_from_simulation(sim, tol=1e-8, n_guess=401):
     """solve_bvp for the scene of a converged clamped–clamped Wunderlich Simulation."""
     scene = sim.formulation.user_scene  # the sampler answers in its units
-    r, end = scene.ribbon, scene.end("end")
-    prm = ClampedEnds(r["length"], r["width"], r["bending_modulus"],
-                      tuple(np.array([r["length"], 0.0, 0.0]) + end.displacement),
+    r, end = scene.ribbon, scene.end
+    prm = ClampedEnds(r.length, r.width, r.bending_modulus,
+                      tuple(np.array([r.length, 0.0, 0.0]) + end.displacement),
                       kin.rotation_quaternion(end.rotation_axis, end.rotation_angle))
-    S = np.linspace(0.0, r["length"], n_guess)
+    S = np.linspace(0.0, r.length, n_guess)
     v = sim.sampler.at(S)
     q = v["q"] / np.linalg.norm(v["q"], axis=1)[:, None]
-    eta, W, D = v["eta"], r["width"], r["bending_modulus"]
+    eta, W, D = v["eta"], r.width, r.bending_modulus
     u = np.gradient(eta, S) * W  # only a guess for p = ∂e/∂eta'
     p = 0.5 * D * W * W * (1 + eta**2) ** 2 * v["omega"][:, 0] ** 2 * factor(u)[1]
     guess = np.vstack([v["x"].T, q.T, v["M_spatial"].T, v["R"].T, eta, p])

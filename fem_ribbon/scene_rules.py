@@ -1,0 +1,311 @@
+"""The rules of a scene that tie several keys together (each key alone is checked by its Spec).
+
+Each rule takes a Scene whose keys passed their own checks and returns it, with any derived
+value filled in (dataclasses.replace); a violated rule raises SceneError naming a key and
+saying what to change.  `apply` runs them in order.
+"""
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from .schema import ROOM, fail, number, scale, vector
+from .scene_tables import NO_ETA_MODELS, RAMPABLE, Ramp
+
+__all__ = ["apply"]
+
+def _ratio(key, values, scale, what):
+    """Refuse `values` (numbers) whose largest magnitude over `scale` exceeds ROOM."""
+    r = max((abs(v) for v in values), default=0.0) / scale
+    if not r <= ROOM:
+        fail(key, f"{what} = {r:g} must be at most {ROOM:g}; reduce this value")
+
+
+def _check_ends(s):
+    """Loads go on free ends, prescribed motions on held ones; eta's boundary value resolved."""
+    ends = {}
+    for name, e in s.ends.items():
+        supported = e.type != "free"
+        for key in ("force", "moment"):
+            if supported and any(getattr(e, key)):
+                fail(f"{name}.{key}", f"a {e.type} end ({name}.type) takes its reaction; "
+                                      f"loads go on a free end")
+        for key, moved in (("displacement", any(e.displacement)),
+                           ("rotation_angle", e.rotation_angle != 0.0)):
+            if not supported and moved:
+                fail(f"{name}.{key}", f"a free end ({name}.type) cannot have a prescribed "
+                                      "displacement or rotation; clamp or pin it")
+        eta = e.eta
+        if s.closure.closed and eta not in (None, "natural"):
+            fail(f"{name}.eta", "a closed ribbon has no end edge: eta is continuous across the seam")
+        if eta is None:
+            # a held end edge is straight, so it is a generatrix: eta = 0 (Wunderlich).  Sadowsky's
+            # energy has no eta', so eta is algebraic there and takes no boundary condition.
+            wunderlich_edge = supported and s.model == "wunderlich" and not s.closure.closed
+            eta = 0.0 if wunderlich_edge else "natural"
+        ends[name] = replace(e, eta=eta)
+    return replace(s, **ends)
+
+
+def _check_ribbon(s):
+    """D resolved (from Y and h, or 1); W inside (0, L); kappa_g W / 2 < 1; the corrected
+    Sadowsky model on naturally flat rectangular ribbons only."""
+    r = s.ribbon
+    D = r.bending_modulus
+    if D is None and (r.youngs_modulus, r.thickness) != (None, None):
+        for key, other in (("youngs_modulus", "thickness"), ("thickness", "youngs_modulus")):
+            if getattr(r, key) is None:
+                fail(f"ribbon.{key}", f"needed with ribbon.{other} (D = Y h^3 / (12 (1 - "
+                                      "nu^2))); give both, or ribbon.bending_modulus alone")
+        Y, h = r.youngs_modulus, r.thickness
+        D = scale("ribbon.thickness", Y * h * h * h / (12.0 * (1.0 - r.poisson_ratio ** 2)),
+                  f"with ribbon.youngs_modulus = {Y:g}, D = Y h^3 / (12 (1 - nu^2))")
+    elif D is None:
+        D = 1.0
+    elif r.youngs_modulus is not None or r.thickness is not None:
+        fail("ribbon.bending_modulus", "give either bending_modulus or youngs_modulus+thickness")
+    r = replace(r, bending_modulus=D)
+    if s.is_ribbon:
+        _width("ribbon.width", r.width, r)
+        if abs(r.geodesic_curvature) * r.width / 2.0 >= 1.0:
+            fail("ribbon.geodesic_curvature", "|kappa_g| W / 2 must be < 1 (inner edge radius "
+                 f"> 0), got {abs(r.geodesic_curvature) * r.width / 2:g}")
+    if s.model == "sadowsky_corrected":
+        # the corrected energy is derived for naturally flat, rectangular ribbons
+        if r.geodesic_curvature != 0.0:
+            fail("ribbon.geodesic_curvature", "model 'sadowsky_corrected' is for rectangular "
+                 f"ribbons: must be 0, got {r.geodesic_curvature!r}")
+        if any(r.natural_curvature):
+            fail("ribbon.natural_curvature", "model 'sadowsky_corrected' is for naturally flat "
+                 f"ribbons: must be [0, 0, 0], got {list(r.natural_curvature)!r}")
+    return replace(s, ribbon=r)
+
+
+def _width(key, W, r):
+    """A width W in (0, L) whose W/L and D W are in floating-point range, else a SceneError."""
+    if not 0.0 < W < r.length:
+        fail(key, f"must lie in (0, {r.length:g}) (0 < W < ribbon.length), got {W!r}")
+    scale(key, W / r.length, "W / L")
+    scale(key, r.bending_modulus * W, "the stiffness D W")
+
+
+def _check_closure(s, end_given):
+    """A closed ribbon: the start clamped, no [end] table; its linking number observed."""
+    if not s.closure.closed:
+        return s
+    if s.start.type != "clamped":
+        fail("start.type", "a closed ribbon needs start.type = 'clamped': it fixes the rigid motion")
+    if s.end.type != "free" or end_given:
+        given = ", ".join(f"end.{k}" for k in end_given)
+        fail("end.type", f"a closed ribbon's end is set by the closure (closure.closed = true): "
+                         f"leave the [end] table ({given}) out")
+    if "linking" in s.output.observables:
+        return s
+    return replace(s, output=replace(s.output, observables=s.output.observables + ("linking",)))
+
+
+def _check_supports(s):
+    """The rigid motion is fixed; models without eta hold no eta at their ends."""
+    types = (s.start.type, s.end.type)
+    if not s.closure.closed and types == ("free", "free"):
+        fail("start.type", "both ends free: the rigid motion is undetermined; clamp or pin one end")
+    if not s.closure.closed and "pinned" in types and "free" in types:
+        # a rod pinned at one end and free at the other can spin about the pin axis
+        fail("end.type", "pinned + free leaves a rigid rotation about the pin; clamp one end")
+    if s.model not in NO_ETA_MODELS:
+        return s
+    for name, e in s.ends.items():
+        if e.eta not in ("natural", 0.0):
+            fail(f"{name}.eta", f"the {s.model} model has no eta")
+    if s.model == "rod":
+        return s  # 0 is accepted, and kept
+    return replace(s, start=replace(s.start, eta="natural"), end=replace(s.end, eta="natural"))
+
+
+def _check_ramps(s):
+    """Each load.ramp entry: a rampable parameter of this scene, numbers of its size."""
+    ramps = []
+    for i, r in enumerate(s.load.ramp):
+        key = f"load.ramp[{i}]"
+        if not isinstance(r, dict) or set(r) != {"parameter", "start", "stop"}:
+            fail(key, "must be a table with exactly: parameter, start, stop")
+        p = r["parameter"]
+        if not isinstance(p, str) or p not in RAMPABLE:
+            fail(f"{key}.parameter", f"must be one of {', '.join(RAMPABLE)}, got {p!r}")
+        _check_ramp_target(s, f"{key}.parameter", p)
+        values = [_ramp_value(f"{key}.{k}", r[k], RAMPABLE[p]) for k in ("start", "stop")]
+        if p == "ribbon.width":
+            for k, v in zip(("start", "stop"), values):
+                _width(f"{key}.{k}", v[0], s.ribbon)
+        ramps.append(Ramp(p, *values))
+    return replace(s, load=replace(s.load, ramp=tuple(ramps)))
+
+
+def _ramp_value(key, value, n):
+    """A ramp's start or stop: a number (n = 1) or a list of n numbers, as a tuple."""
+    return (number(key, value),) if n == 1 else vector(key, value, n)
+
+
+def _check_ramp_target(s, key, p):
+    """A ramped parameter that this scene has and may change along the path."""
+    section, kind = p.split(".")
+    if section == "end" and s.closure.closed:
+        fail(key, f"{p}: a closed ribbon (closure.closed = true) has no end to load or move")
+    if section in ("ribbon", "rod") and (section == "rod") != (s.model == "rod"):
+        fail(key, f"{p} is not a parameter of model = {s.model!r}")
+    if s.model == "sadowsky_corrected" and (kind == "eta" or p == "ribbon.natural_curvature"):
+        fail(key, f"{p}: model 'sadowsky_corrected' has no eta and no natural curvature")
+    if section not in ("start", "end"):
+        return
+    e = s.ends[section]
+    if kind in ("force", "moment") and e.type != "free":
+        fail(key, f"{p} needs a free end, '{section}' is {e.type}")
+    if kind in ("displacement", "rotation_angle") and e.type == "free":
+        fail(key, f"{p} needs a clamped or pinned end, '{section}' is free")
+    if kind == "eta" and e.eta == "natural":
+        fail(key, f"{p}: set {section}.eta to a value to ramp it")
+    if kind == "rotation_angle" and e.type == "pinned":
+        fail(key, f"{p}: a pinned end turns freely; clamp it to prescribe a rotation")
+
+
+def _stiffness(s):
+    """D W (ribbon) or B1 (rod) [N m^2]: the stiffness the loads are measured by."""
+    return s.rod.bending_stiffness[0] if s.model == "rod" else s.ribbon.bending_modulus * s.ribbon.width
+
+
+def _check_scales(s):
+    """The force and moment scales, and the dimensionless loads, natural strains and ramped
+    values: F L^2/stiffness, M L/stiffness, u/L, K L."""
+    L, B = s.length, _stiffness(s)
+    label = "B1" if s.model == "rod" else "D W"
+    scale("ribbon.length", B / L / L, f"the force scale {label} / L^2")
+    scale("ribbon.length", B / L, f"the moment scale {label} / L")
+    scales = {"displacement": (L, "|u| / L"), "force": (B / L / L, "|F| L^2 / stiffness"),
+              "moment": (B / L, "|M| L / stiffness"), "natural_curvature": (1.0 / L, "|K^r| L"),
+              "natural_strains": (1.0 / L, "|omega^r| L")}
+    for name, e in s.ends.items():
+        for key in ("displacement", "force", "moment"):
+            _ratio(f"{name}.{key}", getattr(e, key), *scales[key])
+    _ratio("ribbon.natural_curvature", s.ribbon.natural_curvature, *scales["natural_curvature"])
+    _ratio("rod.natural_strains", s.rod.natural_strains, *scales["natural_strains"])
+    for i, r in enumerate(s.ramps):
+        kind = r.parameter.split(".")[1]
+        for key in ("start", "stop"):
+            if kind in scales:
+                _ratio(f"load.ramp[{i}].{key}", getattr(r, key), *scales[kind])
+    return s
+
+
+def _check_mesh(s):
+    """The strain penalty in range; the slope strategies only where they are derived."""
+    _ratio("mesh.strain_penalty", [s.mesh.strain_penalty], 1.0, "beta / stiffness")
+    m = s.mesh
+    if m.eta_slope != "direct" and (s.model != "wunderlich" or s.ribbon.geodesic_curvature != 0.0):
+        fail("mesh.eta_slope", f"{m.eta_slope!r} is for Wunderlich ribbons with "
+                               "ribbon.geodesic_curvature = 0")
+    return s
+
+
+def _check_initial(s):
+    """The starting shape fits the scene; helix strains in range."""
+    i, kg = s.initial, s.ribbon.geodesic_curvature
+    if i.shape == "mobius" and (s.model == "rod" or not s.closure.closed
+                                or s.closure.half_turns != 1 or kg != 0.0):
+        fail("initial.shape", "'mobius' is the start of a closed (closure.closed = true), straight "
+             "ribbon with closure.half_turns = 1")
+    _ratio("initial.helix_strains", i.helix_strains, 1.0 / s.length, "|omega| L")
+    if i.shape == "helix" and not any(i.helix_strains):
+        fail("initial.helix_strains", "a helix needs non-zero strains")
+    if i.shape == "helix" and s.model != "rod" and kg != 0.0:
+        fail("initial.shape", "a helical start needs a straight reference (geodesic_curvature = 0)")
+    if s.model == "sadowsky_corrected" and i.eta != 0.0:
+        fail("initial.eta", f"model 'sadowsky_corrected' has no eta, got {i.eta!r}")
+    return s
+
+
+def _check_output(s):
+    """PETSc options of our kinds; snapshots on the path of the scalar ramp; plots are pairs."""
+    for k, v in s.solver.options.items():
+        key = f"solver.options.{k}"
+        if not str(k).split("_")[0] in ("snes", "ksp", "pc", "mat"):
+            fail(key, "PETSc options here start with snes_, ksp_, pc_ or mat_")
+        if isinstance(v, (str, bool)):
+            continue
+        if not isinstance(v, (int, float)):
+            fail(key, f"must be a string, a number or true/false, got {v!r}")
+        number(key, v)
+    o = s.output
+    if o.snapshots:
+        if len(s.ramps) == 0 or len(s.ramps[0].start) != 1:
+            fail("output.snapshots", "needs a scalar ramp: the values are of load.ramp[0].parameter")
+        lo, hi = sorted((s.ramps[0].start[0], s.ramps[0].stop[0]))
+        for v in o.snapshots:
+            if not lo <= v <= hi:
+                fail("output.snapshots", f"{v:g} is not on the path of load.ramp[0]: keep it "
+                                         f"between its start and stop, [{lo:g}, {hi:g}]")
+    for pair in o.plots:
+        if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(k, str) for k in pair)):
+            fail("output.plots", f"each plot is [x, y] with two observable names, got {pair!r}")
+    return replace(s, output=replace(o, plots=tuple(tuple(p) for p in o.plots)))
+
+
+def _check_reach(s, tol=1e-12):
+    """Refuse end positions no inextensible ribbon reaches, at every load step of the path.
+
+    Held ends farther apart than L: no configuration at all.  Exactly L apart: the centre-line
+    is the straight chord, so a clamped end must point along it, and a developable ribbon
+    (sadowsky, wunderlich) cannot twist about it: omega1 = 0 forces omega3 = eta omega1 = 0.
+    Either is a scene without an equilibrium, which Newton would only fail to find.
+    """
+    held = [n for n, e in s.ends.items() if e.type != "free"]
+    if s.closure.closed or (s.is_ribbon and s.ribbon.geodesic_curvature != 0.0) or len(held) < 2:
+        return s
+    from .scene import ramp_values
+    L = s.length
+    for t in np.linspace(0.0, 1.0, (s.load.steps if s.ramps else 1) + 1):
+        values = ramp_values(s, t)
+        disp = {n: np.asarray(values.get(f"{n}.displacement", s.ends[n].displacement)) for n in held}
+        chord = np.array([L, 0.0, 0.0]) + disp["end"] - disp["start"]
+        reach = float(np.linalg.norm(chord))
+        where = f"at load fraction {t:.4g}" if s.ramps else "as given"
+        if reach > L * (1.0 + tol):
+            fail("end.displacement", f"the held ends are {reach / L:.6g} L apart {where}; an "
+                 "inextensible ribbon of length L reaches at most L: bring them closer")
+        if reach >= L * (1.0 - tol) and all(s.ends[n].type == "clamped" for n in held):
+            _check_straight(s, values, chord / reach, where)
+    return s
+
+
+def _check_straight(s, values, tangent, where):
+    """Ends exactly L apart: both tangents along the chord, and no twist of a developable ribbon."""
+    from . import kinematics as kin
+    frames = {}
+    for n, e in s.ends.items():
+        angle = float(np.ravel(values.get(f"{n}.rotation_angle", e.rotation_angle))[0])
+        frames[n] = kin.rotation_quaternion(e.rotation_axis, angle)
+        d3 = np.array(kin.rotate(np.asarray(frames[n], float), kin.E[2]))
+        if np.linalg.norm(d3 - tangent) > 1e-9:
+            fail(f"{n}.rotation_angle", f"the ends are exactly L apart {where}, so the "
+                 "centre-line is the straight chord, but this end's tangent is turned off "
+                 "it: no configuration fits; bring the ends closer or turn the end about "
+                 "the chord")
+    relative = kin.qmul(frames["end"], kin.qconj(frames["start"]))
+    twist = 2.0 * math.atan2(float(np.linalg.norm(relative[1:])), abs(float(relative[0])))
+    if s.model in ("sadowsky", "wunderlich") and twist > 1e-9:
+        fail("end.rotation_angle", f"the ends are exactly L apart {where}, so the "
+             f"centre-line is straight, and the ends are turned by {twist:.4g} rad about it: "
+             f"pure twist, which a developable ribbon (model '{s.model}') cannot take "
+             "(omega1 = 0 forces omega3 = eta omega1 = 0): no equilibrium exists.  Bring the "
+             "ends closer (end.displacement), or use model = 'sadowsky_corrected' (finite "
+             "for pure twist) or 'rod'")
+
+
+def apply(s, end_given=()):
+    """Every rule in order; `end_given` is the keys of the scene file's [end] table."""
+    s = _check_ends(s)
+    s = _check_ribbon(s)
+    s = _check_closure(s, end_given)
+    for rule in (_check_supports, _check_ramps, _check_scales, _check_mesh, _check_initial,
+                 _check_output, _check_reach):
+        s = rule(s)
+    return s

@@ -1,0 +1,257 @@
+"""The tables of a scene file, one frozen dataclass each: every key with its default, its valid
+range or choices, its unit and a one-line doc (fem_ribbon.schema).
+
+Units are SI-consistent: any consistent set works (lengths [m], moduli [N m], forces [N],
+moments [N m], angles [rad]).  Models (the `model` key): 'wunderlich' (eq:Energy4/eq:Energy5,
+eta and eta'), 'sadowsky' (its narrow limit eq:Energy6, eta algebraic), 'sadowsky_corrected'
+(Freddi, Hornung, Mora and Paroni's corrected Sadowsky energy, a function of omega1 and omega3
+only: a Kirchhoff rod with omega2 = 0, no eta and no developability constraint; naturally flat
+rectangular ribbons only, so ribbon.geodesic_curvature = 0 and ribbon.natural_curvature = 0),
+and 'rod' (quadratic Kirchhoff rod).  The three ribbon models take the [ribbon] table; 'rod'
+takes [rod].  Cross-field rules are in fem_ribbon.scene_rules.
+"""
+import dataclasses
+import math
+
+from .schema import markdown_rows, param, plain, specs_of, table, tables_of
+
+__all__ = ["Ribbon", "Rod", "End", "Ramp", "Load", "Mesh", "Closure", "Initial", "Solver",
+           "Output", "Scene", "TABLES", "DEFAULTS", "END_DEFAULTS", "RAMPABLE", "MODELS",
+           "NO_ETA_MODELS", "END_TYPES", "OBSERVABLES", "markdown_table"]
+
+MODELS = ("sadowsky", "wunderlich", "sadowsky_corrected", "rod")
+NO_ETA_MODELS = ("sadowsky_corrected", "rod")  # models without the generatrix slope eta
+END_TYPES = ("clamped", "pinned", "free")
+OBSERVABLES = ("energy", "end_force", "end_moment", "end_position", "end_rotation",
+               "midspan_deflection", "elastica", "linking", "symmetry", "unresolved_rotation")
+ZERO = (0.0, 0.0, 0.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Ribbon:
+    """The ribbon: its length (also the rod's), width and material."""
+    length: float = param(1.0, "L, the length of the centre-line (of a rod too)", "m",
+                          low=0.0, low_open=True, scale="L")
+    width: float = param(0.05, "W, the full width (ribbon models)", "m", ramp=True,
+                         shown_range="0 < W < ribbon.length")
+    bending_modulus: float = param(
+        None, "D; or give youngs_modulus and thickness instead", "N m", kind="number",
+        optional=True, low=0.0, low_open=True, scale="D", shown_default="1, or Y h³/12(1−ν²)")
+    youngs_modulus: float = param(None, "Y, with thickness: D = Y h³/12(1−ν²)", "Pa",
+                                  kind="number", optional=True, low=0.0, low_open=True)
+    thickness: float = param(None, "h, with youngs_modulus", "m", kind="number", optional=True,
+                             low=0.0, low_open=True)
+    poisson_ratio: float = param(0.0, "ν", low=-1.0, high=0.5, low_open=True)
+    geodesic_curvature: float = param(
+        0.0, "κg: 0 for a rectangular ribbon, else annular, edges by eq:Bounds", "1/m",
+        shown_range="|κg| W/2 < 1")
+    natural_curvature: tuple = param(
+        ZERO, "(K^r_33, K^r_13, K^r_11) in (d3, d1); Q_r by eq:MomentQ", "1/m", ramp=True)
+
+
+@dataclasses.dataclass(frozen=True)
+class Rod:
+    """The Kirchhoff rod (model 'rod'): stiffnesses and natural strains."""
+    bending_stiffness: tuple = param((1.0, 1.0), "(B1, B2)", "N m^2", low=0.0, low_open=True,
+                                     scale="B")
+    twisting_stiffness: float = param(1.0, "C", "N m^2", low=0.0, low_open=True, scale="C")
+    natural_strains: tuple = param(ZERO, "ω^r = (ω1^r, ω2^r, ω3^r)", "1/m", ramp=True)
+
+
+@dataclasses.dataclass(frozen=True)
+class End:
+    """One end of the ribbon (the [start] or the [end] table): its support and its loads."""
+    type: str = param("free", "the support: `clamped` holds the position and the frame, "
+                      "`pinned` the position (the end turns about pin_axis), `free` nothing",
+                      choices=END_TYPES)
+    displacement: tuple = param(ZERO, "prescribed displacement of a held end (clamped, pinned)",
+                                "m", ramp=True)
+    rotation_axis: tuple = param((1.0, 0.0, 0.0), "lab axis of the prescribed end rotation",
+                                 unit_vector=True)
+    rotation_angle: float = param(0.0, "prescribed end rotation (clamped)", "rad", ramp=True)
+    pin_axis: tuple = param((0.0, 1.0, 0.0), "pinned: the end turns freely about this lab axis",
+                            unit_vector=True)
+    force: tuple = param(ZERO, "dead force on a free end", "N", ramp=True)
+    moment: tuple = param(ZERO, "dead moment on a free end", "N m", ramp=True)
+    eta: object = param(None, "η boundary value (`\"natural\"`: none)", kind="number",
+                        optional=True, also=("natural",), ramp=True,
+                        shown_default='0 at held Wunderlich ends, else `"natural"`')
+
+
+@dataclasses.dataclass(frozen=True)
+class Ramp:
+    """One parameter ramped linearly from start to stop along the load path."""
+    parameter: str
+    start: tuple
+    stop: tuple
+
+
+@dataclasses.dataclass(frozen=True)
+class Load:
+    """The load path: its steps, retries and ramps."""
+    steps: int = param(1, "equal increments of the load path", low=1, high=100000)
+    adaptive: bool = param(False, "grow the increment after easy steps, shrink it after failures")
+    max_retries: int = param(8, "halvings of a failed increment before the run stops",
+                             low=0, high=50)
+    relax: bool = param(False, "a step Newton cannot take is tried by viscous relaxation from "
+                        "the predicted state")
+    ramp: tuple = param((), "list of `{parameter, start, stop}`: each parameter goes linearly "
+                        "from start to stop along the path", shown_range="list of tables")
+
+
+@dataclasses.dataclass(frozen=True)
+class Mesh:
+    """The mesh and the discrete choices of the formulation."""
+    elements: int = param(64, "N, the number of elements", low=2, high=10**6)
+    degree: int = param(2, "k, the polynomial degree", low=1, high=4)
+    eta_slope: str = param(
+        "direct", "`tanh` (Wunderlich, κg = 0): η' W = 2 tanh s with s an unknown, so the "
+        "striction line cannot cross an edge; `bounded` (same): η' W = 2u with the box "
+        "|u| ≤ mesh.slope_bound on the dofs of u, solved by SNES `vinewtonrsls`",
+        choices=("direct", "tanh", "bounded"))
+    slope_bound: float = param(0.999, "the box of `bounded`", low=0.0, high=1.0, low_open=True,
+                               high_open=True)
+    strain_penalty: float = param(
+        0.0, "β/stiffness: adds 2β|q' − ½ q ω|² (≈ (β/2)|Ω(q) − ω|², a polynomial, so "
+        "integrated exactly), charging frame rotation inside an element that the DG strains do "
+        "not see (needed by energy descents)", low=0.0)
+    refine_at: float = param(None, "S where the mesh is graded (e.g. a Möbius flat point)", "m",
+                             kind="number", optional=True, low=0.0, high="ribbon.length",
+                             low_open=True, high_open=True)
+    grading: float = param(1.0, "power of the grading towards refine_at (1: uniform)",
+                           low=1.0, high=4.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Closure:
+    """A closed centre-line: x(L) = x(0), the frame at L that of 0 turned about d3."""
+    closed: bool = param(False, "close the centre-line (the start must be clamped: it fixes "
+                         "the rigid motion; no [end] table); adds the `linking` observable")
+    half_turns: int = param(0, "the end frame is the start's turned by this many half-turns "
+                            "about d3 (1: a Möbius band)", low=0, high=20)
+
+
+@dataclasses.dataclass(frozen=True)
+class Initial:
+    """The starting state of the solve."""
+    shape: str = param("reference", "`reference` (planar), `helix` (constant helix_strains) or "
+                       "`mobius` (closed, one half-turn: the Ritz approximation of Sadowsky's "
+                       "band, fem_ribbon/reference/mobius_ritz.py)",
+                       choices=("reference", "helix", "mobius"))
+    helix_strains: tuple = param(ZERO, "helix: the constant strains (ω1, ω2, ω3)", "1/m")
+    eta: float = param(0.0, "starting η (a constant)")
+    perturbation: float = param(0.0, "amplitude of a rotation added to the start: angle = "
+                                "amplitude · shape(mode π S / L)", "rad", low=-math.pi,
+                                high=math.pi)
+    perturbation_axis: tuple = param((0.0, 1.0, 0.0), "lab axis of that rotation",
+                                     unit_vector=True)
+    perturbation_mode: int = param(1, "mode of that rotation", low=0, high=100)
+    perturbation_shape: str = param("cos", "shape of that rotation", choices=("cos", "sin"))
+    relax: bool = param(False, "viscous (proximal-point) descent from the start to an "
+                        "equilibrium before the load path; the relaxed state is step 0")
+
+
+@dataclasses.dataclass(frozen=True)
+class Solver:
+    """PETSc options of the Newton solve."""
+    prefix: str = param("ribbon_", "PETSc options prefix", kind="identifier")
+    options: dict = param({}, "PETSc options without the leading dash (snes_, ksp_, pc_, mat_)")
+
+
+@dataclasses.dataclass(frozen=True)
+class Output:
+    """What a run writes and records."""
+    xdmf: bool = param(True, "write the XDMF")
+    picture: bool = param(True, "write the PNG")
+    stability: bool = param(
+        False, "serial: at every step, the lowest eigenvalues of the constrained Hessian Zᵀ H Z "
+        "(`lowest_eigenvalues`, `negative`, `near_zero`; the last step also under `stability`); "
+        "an equilibrium that is a saddle (the relaxed start or a load step) is left along its "
+        "unstable mode and relaxed, the lower end kept (`start.saddles_left`, or "
+        "`saddles_left` in the step's observables)")
+    snapshots: tuple = param((), "values of the (scalar) ramped parameter where the path stops "
+                             "exactly and `snapshot_*.xdmf` / `.png` are written",
+                             kind="list", entries="number")
+    plots: tuple = param((), "`[[x, y], ...]`: `plot_y_vs_x.png` of two step columns "
+                         "(observables or the ramped parameter); every run writes `table.csv`")
+    observables: tuple = param(
+        ("energy", "end_force", "end_moment", "end_rotation", "midspan_deflection"),
+        "recorded at every step: `symmetry` is the best two-fold rotation S → S0 − S (misfit "
+        "[m], angle, S0), `unresolved_rotation` comes with `min_quaternion_norm`, min |q|² "
+        "between nodes (well below 1: a frame turning unseen between nodes); ribbons always "
+        "record `width_over_length`, Wunderlich ribbons also `striction_margin` = "
+        "min(1 − V±/V_c) and, rectangular, `max_abs_eta_prime_w`", choices=OBSERVABLES)
+
+
+@dataclasses.dataclass(frozen=True)
+class Scene:
+    """A validated scene: every default resolved, every table typed."""
+    model: str = param("wunderlich", "`sadowsky` (eq:Energy6), `wunderlich` (eq:Energy5/"
+                       "eq:Energy4), `sadowsky_corrected` (Freddi et al. 2016: (B/2)(κ²+τ²)²/κ² "
+                       "for |τ| ≤ |κ|, 2Bτ² beyond, B = D W; no η, finite for pure twist; κg = 0, "
+                       "no natural curvature), `rod`", choices=MODELS)
+    ribbon: Ribbon = table(Ribbon, "the ribbon")
+    rod: Rod = table(Rod, "the rod")
+    start: End = table(End, "the end at S = 0", type="clamped")
+    end: End = table(End, "the end at S = L")
+    load: Load = table(Load, "the load path")
+    mesh: Mesh = table(Mesh, "the mesh")
+    closure: Closure = table(Closure, "closed ribbons")
+    initial: Initial = table(Initial, "the starting state")
+    solver: Solver = table(Solver, "the solver")
+    output: Output = table(Output, "the outputs")
+    source: str = "<dict>"
+
+    @property
+    def is_ribbon(self):
+        """True for the three ribbon models."""
+        return self.model != "rod"
+
+    @property
+    def has_eta(self):
+        """True for the models with the unknown eta (and the developability constraint)."""
+        return self.model not in NO_ETA_MODELS
+
+    @property
+    def length(self):
+        """L [m]."""
+        return self.ribbon.length
+
+    @property
+    def ends(self):
+        """{'start': End, 'end': End}."""
+        return {"start": self.start, "end": self.end}
+
+    @property
+    def ramps(self):
+        """The ramped parameters (load.ramp)."""
+        return self.load.ramp
+
+    def as_dict(self):
+        """The resolved scene, ready for JSON: a scene file that validates to this scene."""
+        d = plain(self)
+        del d["source"]
+        return d
+
+
+TABLES = tables_of(Scene)  # {name: (class, default overrides)}
+DEFAULTS = {"model": specs_of(Scene)["model"].default,
+            **{n: ({} if cls is End else plain(cls(**over))) for n, (cls, over) in TABLES.items()}}
+END_DEFAULTS = plain(End())
+RAMPABLE = {f"{n}.{k}": s.size for n, (cls, _) in TABLES.items()
+            for k, s in specs_of(cls).items() if s.ramp}
+
+
+def markdown_table():
+    """The README's table of scene keys, generated from the schema."""
+    rows = ["| key | default | range | unit | meaning |", "|---|---|---|---|---|"]
+    rows += markdown_rows([""], Scene)
+    shared = {}
+    for name, (cls, over) in TABLES.items():
+        shared.setdefault(cls, []).append((name, over))
+    for cls, uses in shared.items():
+        rows += markdown_rows([n for n, _ in uses], cls, [o for _, o in uses])
+        if cls is Load:
+            rows.append(f"| `load.ramp[i].parameter` | | {', '.join(f'`{p}`' for p in RAMPABLE)}"
+                        " | | a rampable key; start and stop are numbers or lists like its value |")
+    return "\n".join(rows) + "\n"
