@@ -19,17 +19,12 @@ class Sampler:
         self.fm = formulation
         self.scales = formulation.scales
         self.length = formulation.length * self.scales.length  # L [m]
-        self._subs = {n: compat.collapse(formulation.W.sub(i))
-                      for n, i in formulation.index.items()}
         self._energy = fem.form(formulation.energy_density * formulation.dx)
         self._rotation_forms = None  # compiled on first use: most scenes never ask
 
     def field(self, name):
         """A standalone copy of one unknown field."""
-        V, dofs = self._subs[name]
-        f = fem.Function(V)
-        f.x.array[:] = self.fm.u.x.array[np.asarray(dofs)]
-        return f
+        return self.fm.space.get(self.fm.u, name)
 
     def at(self, S, names=("x", "q", "R", "omega", "M", "eta", "lam")):
         """Dict of arrays (n, ...) at stations S [m], in the user's units; adds d1, d2, d3 and
@@ -39,7 +34,7 @@ class Sampler:
         pts[:, 0] = np.clip(S, 0.0, self.fm.length)
         out = {n: compat.eval_at_points(self.field(n), pts)
                * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE))
-               for n in names if n in self._subs}
+               for n in names if n in self.fm.index}
         q = out["q"].T
         d = [np.array(kin.rotate(q, e)).T for e in kin.E]
         out["d1"], out["d2"], out["d3"] = d

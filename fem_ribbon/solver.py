@@ -67,8 +67,8 @@ class NonlinearSolver:
             self._domain_expr = fem.Expression(formulation.striction_margin(), pts)
         # with the slope variable s the energy is finite for every state, and the box on u keeps
         # every iterate inside: no Inf residual is needed (the margin, from eta, is reported)
-        self.check_domain = (self._domain_expr is not None and not formulation.slope_variable
-                             and not formulation.slope_bounded)
+        self.check_domain = (self._domain_expr is not None
+                             and formulation.slope.checks_striction_domain)
         self.jit_time = time.perf_counter() - t0
         self.b = compat.create_vector(self.F_form)
         self.A = compat.create_matrix(self.J_form)
@@ -100,8 +100,8 @@ class NonlinearSolver:
     def _set_options(self, prefix, scene_options, command_line):
         opts = PETSc.Options()
         merged = dict(DEFAULT_OPTIONS)
-        if self.fm.slope_bounded:  # the box on u needs a variational-inequality Newton
-            merged["snes_type"] = "vinewtonrsls"
+        if self.fm.slope.snes_type:  # the box on u needs a variational-inequality Newton
+            merged["snes_type"] = self.fm.slope.snes_type
         # absolute tolerance on the residual, relative to the force scale stiffness / L² [N]
         merged["snes_atol"] = 1e-10 * self.fm.stiffness / self.fm.length**2
         merged.update(scene_options)

@@ -20,15 +20,6 @@ EIGENVALUES = 8  # how many of the lowest eigenvalues a stability record keeps
 DENSE_DOFS = 8000  # the dense check's limit: its matrices grow as dofs², its solve as dofs³
 
 
-def _dofs(formulation, names):
-    out = []
-    for name in names:
-        if name in formulation.index:
-            _, dofs = compat.collapse(formulation.W.sub(formulation.index[name]))
-            out.append(np.asarray(dofs))
-    return np.sort(np.concatenate(out))
-
-
 def constrained_hessian_eigenvalues(solver, count=EIGENVALUES):
     """The `count` lowest eigenvalues of Zᵀ H Z at the current state (serial only)."""
     return constrained_hessian_modes(solver, count)[0]
@@ -59,9 +50,9 @@ def constrained_hessian_modes(solver, count=EIGENVALUES, vectors=False, hold=(),
     # a slope dof at its bound (mesh.eta_slope = "bounded") is held there, like a Dirichlet dof
     fixed = np.unique(np.concatenate([bc.dof_indices()[0] for bc in fm.bcs]
                                      + [fm.active_bound_dofs()]
-                                     + [_dofs(fm, [n]) for n in hold if n in fm.index]))
-    primal = np.setdiff1d(_dofs(fm, PRIMAL_FIELDS), fixed)
-    multipliers = np.setdiff1d(_dofs(fm, [n for n in fm.names if n not in PRIMAL_FIELDS]), fixed)
+                                     + [fm.space.dofs(n) for n in hold if n in fm.index]))
+    primal = np.setdiff1d(fm.space.dofs(*PRIMAL_FIELDS), fixed)
+    multipliers = np.setdiff1d(fm.space.dofs(*(n for n in fm.names if n not in PRIMAL_FIELDS)), fixed)
     H = J[np.ix_(primal, primal)]
     H = 0.5 * (H + H.T)  # dead moments make J slightly non-symmetric; the check is for potentials
     B = J[np.ix_(multipliers, primal)]
@@ -71,7 +62,7 @@ def constrained_hessian_modes(solver, count=EIGENVALUES, vectors=False, hold=(),
                                         subset_by_index=[0, min(count, Z.shape[1]) - 1])
     modes = Z @ reduced
     modes *= np.sign(modes[np.argmax(np.abs(modes), axis=0), np.arange(modes.shape[1])])
-    where = {n: np.searchsorted(primal, np.intersect1d(_dofs(fm, [n]), primal))
+    where = {n: np.searchsorted(primal, np.intersect1d(fm.space.dofs(n), primal))
              for n in PRIMAL_FIELDS if n in fm.index}
     shares = [{n: float(np.sum(m[i] ** 2) / np.sum(m ** 2)) for n, i in where.items()}
               for m in modes.T]
@@ -89,12 +80,11 @@ def _shape_metric(fm, gauge=1e-3):
     import ufl
     import dolfinx.fem as fem
     from . import kinematics as kin
-    u, v = ufl.split(ufl.TrialFunction(fm.W)), ufl.split(ufl.TestFunction(fm.W))
-    ix, iq = fm.index["x"], fm.index["q"]
+    u, v = fm.space.split(ufl.TrialFunction(fm.W)), fm.space.split(ufl.TestFunction(fm.W))
     q = tuple(fm.f["q"][i] for i in range(4))
-    psi_u, psi_v = (ufl.as_vector(kin.virtual_rotation(q, tuple(w[iq][i] for i in range(4))))
+    psi_u, psi_v = (ufl.as_vector(kin.virtual_rotation(q, tuple(w["q"][i] for i in range(4))))
                     for w in (u, v))
-    form = (ufl.dot(u[ix], v[ix]) + ufl.dot(psi_u, psi_v) + gauge * ufl.dot(u[iq], v[iq])) * fm.dx
+    form = (ufl.dot(u["x"], v["x"]) + ufl.dot(psi_u, psi_v) + gauge * ufl.dot(u["q"], v["q"])) * fm.dx
     A = compat.assemble_matrix(fem.form(form))
     A.assemble()
     G = A.convert("dense").getDenseArray().copy()
@@ -133,7 +123,7 @@ def is_flat_and_straight(formulation, tol=1e-8):
     """Whether every strain vanishes (|omega| <= tol in units of 1/L): a flat, straight state,
     which every load keeps an equilibrium of by symmetry, stable or not."""
     from mpi4py import MPI
-    dofs = _dofs(formulation, ["omega"])
+    dofs = formulation.space.dofs("omega")
     local = np.max(np.abs(formulation.u.x.array[dofs]), initial=0.0)
     return formulation.comm.allreduce(local, op=MPI.MAX) <= tol
 
@@ -155,5 +145,5 @@ def critical_mode(solver, amplitude=0.05):
     values, shares, modes = constrained_hessian_modes(solver, 1, vectors=True, hold=("eta",),
                                                       metric="shape")
     mode = modes[:, 0]
-    shape = np.concatenate([_dofs(fm, [name]) for name in ("x", "q")])
+    shape = fm.space.dofs("x", "q")
     return float(values[0]), shares[0], mode * (amplitude / np.max(np.abs(mode[shape])))

@@ -1,4 +1,10 @@
-"""Starting states that need more than the reference configuration: the Möbius band.
+"""Starting states: the reference configuration, a given frame, another formulation's state,
+and the Möbius band.
+
+`set_reference_state` is the planar reference (or a helix of constant strains) turned by the
+scene's perturbation; `set_frame_state` builds x = ∫ d3 from any frame, with the strains (and
+a slope variable) of that frame; `interpolate_from` takes the fields of another formulation of
+the same scene shape, e.g. on a coarser mesh.
 
 `mobius_start` takes the Ritz approximation of Sadowsky's Möbius band
 (fem_ribbon.reference.mobius_ritz, an independent numpy/scipy computation), which has its
@@ -14,10 +20,13 @@ For the finite element state:
 It is only a start: it is not an equilibrium of Wunderlich's model and must be relaxed.
 """
 import numpy as np
+import ufl
 
-from . import kinematics as kin
+from . import compat, kinematics as kin
+from .ends import reference_quaternion
 
-__all__ = ["mobius_start", "set_start"]
+__all__ = ["set_start", "set_reference_state", "set_frame_state", "project_strains",
+           "interpolate_from", "mobius_start"]
 
 HALF_TURN = (0.0, 1.0, 0.0, 0.0)  # rotation by pi about E3 = e_x
 
@@ -26,8 +35,83 @@ def set_start(formulation):
     """Set the scene's starting state (initial.shape): reference, helix or mobius."""
     if formulation.scene.initial.shape == "mobius":
         return mobius_start(formulation)
-    formulation.set_reference_state()
+    set_reference_state(formulation)
     return {}
+
+
+def set_reference_state(fm):
+    """Start from the reference configuration, plus the scene's rotation perturbation."""
+    init = fm.scene.initial
+    L, kg = fm.length, fm.kappa_g
+    eps, axis, mode = init.perturbation, init.perturbation_axis, init.perturbation_mode
+    shape = np.cos if init.perturbation_shape == "cos" else np.sin
+
+    helix = np.asarray(init.helix_strains, float)
+    Omega = sum(w * np.asarray(e) for w, e in zip(helix, kin.E))
+    rate = np.linalg.norm(Omega)
+
+    def frame(S):
+        if init.shape == "helix":  # constant material strains: q = exp(S Omega / 2)
+            qr = kin.rotation_quaternion(Omega / rate, rate * S, np.cos, np.sin)
+        else:
+            qr = reference_quaternion(kg, S)
+        qp = kin.rotation_quaternion(axis, eps * shape(mode * np.pi * S / L), np.cos, np.sin)
+        return kin.qmul(qp, qr)
+
+    set_frame_state(fm, frame, init.eta)
+
+
+def set_frame_state(fm, frame, eta=0.0):
+    """Start from a frame S -> quaternion (numpy), x = ∫ d3 from x(0) = 0, and eta (a
+    constant or a function of S).
+
+    The strains are set to those of the frame; a closed ribbon keeps the quaternion sign
+    the frame has at S = L.
+    """
+    L = fm.length
+    S_fine = np.linspace(0.0, L, 4001)
+    d3 = np.array(kin.rotate(frame(S_fine), kin.E[2]))
+    x_fine = np.concatenate([np.zeros((3, 1)), np.cumsum(0.5 * (d3[:, 1:] + d3[:, :-1])
+                             * np.diff(S_fine), axis=1)], axis=1)
+    fm.u.x.array[:] = 0.0
+    fm.space.set(fm.u, "x", lambda p: np.array([np.interp(p[0], S_fine, xi) for xi in x_fine]))
+    fm.space.set(fm.u, "q", lambda p: np.array(frame(p[0])))
+    if fm.has_eta:
+        fm.space.set(fm.u, "eta", lambda p: np.broadcast_to(eta(p[0]) if callable(eta) else eta,
+                                                            p.shape[1:]).copy())
+    fm.u.x.scatter_forward()
+    project_strains(fm)
+    fm.slope.project(fm)
+    fm.ends.keep_closure_sign(frame)
+
+
+def project_strains(fm):
+    """Set the strain unknowns to the strains of the current frame (interpolated)."""
+    fm.space.set(fm.u, "omega", ufl.as_vector(fm.strains_of_frame()))
+    fm.u.x.scatter_forward()
+
+
+def interpolate_from(fm, other):
+    """Take every field of another formulation of the same scene shape (e.g. a coarser mesh)
+    by point evaluation: the start of a finer solve, or of a different degree."""
+    for name in fm.names:
+        if name not in other.index:
+            continue
+        src = other.space.get(other.u, name)
+        shape = src.ufl_shape
+
+        def values(p, src=src, shape=shape):
+            # the points come cell by cell; nudged towards their cell's middle, a point on a
+            # coarse vertex takes the value from the side of its own cell (DG fields jump)
+            cells = fm.mesh.topology.index_map(1)
+            P = p.reshape(3, cells.size_local + cells.num_ghosts, -1)
+            P = P + 1e-8 * (P.mean(axis=2, keepdims=True) - P)
+            v = compat.eval_at_points(src, P.reshape(3, -1).T)
+            return v.reshape(p.shape[1], -1).T if shape else v.reshape(-1)
+        fm.space.set(fm.u, name, values)
+    fm.u.x.scatter_forward()
+    fm.ends.closure_sign = other.ends.closure_sign
+    fm.set_boundary_values(other.ends.params)
 
 
 def mobius_start(formulation, modes=8, spread=1.5):
@@ -65,7 +149,7 @@ def mobius_start(formulation, modes=8, spread=1.5):
         return np.where(over, -e, e)
 
     q_mid = kin.qconj(tuple(q_ext(np.array([0.5 * L]))[:, 0]))
-    fm.set_frame_state(lambda S: np.array(kin.qmul(q_mid, tuple(q_ext(np.asarray(S) + 0.5 * L)))),
+    set_frame_state(fm, lambda S: np.array(kin.qmul(q_mid, tuple(q_ext(np.asarray(S) + 0.5 * L)))),
                        lambda S: eta_ext(np.asarray(S) + 0.5 * L))
     return {"ritz_energy_normalized": float(result["U"]), "ritz_modes": modes,
             "ritz_closure_residual": float(result["closure_residual"]), "eta_jump_spread": delta}
