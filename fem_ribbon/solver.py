@@ -74,8 +74,8 @@ class NonlinearSolver:
             self._domain_expr = fem.Expression(formulation.striction_margin(), pts)
         # with the slope variable s the energy is finite for every state, and the box on u keeps
         # every iterate inside: no Inf residual is needed (the margin, from eta, is reported)
-        self.check_domain = (self._domain_expr is not None and not formulation.slope_variable
-                             and not formulation.slope_bounded)
+        self.check_domain = (self._domain_expr is not None
+                             and formulation.slope.checks_striction_domain)
         self.jit_time = time.perf_counter() - t0
         self.b = compat.create_vector(self.F_form)
         self.A = compat.create_matrix(self.J_form)
@@ -112,8 +112,8 @@ class NonlinearSolver:
             if key.startswith(prefix):
                 opts.delValue(key)
         merged = dict(DEFAULT_OPTIONS)
-        if self.fm.slope_bounded:  # the box on u needs a variational-inequality Newton
-            merged["snes_type"] = "vinewtonrsls"
+        if self.fm.slope.snes_type:  # the box on u needs a variational-inequality Newton
+            merged["snes_type"] = self.fm.slope.snes_type
         # absolute tolerance on the residual, relative to the force scale stiffness / L² [N]
         merged["snes_atol"] = 1e-10 * self.fm.stiffness / self.fm.length**2
         if held_taut(self.fm.scene):
@@ -242,17 +242,17 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     with the converged steps attached as `.steps`, and the formulation holds the last
     converged state, so nothing computed is lost.
     """
-    load = scene.data["load"]
-    n_steps = load["steps"] if scene.ramps else 1
+    load = scene.load
+    n_steps = load.steps if scene.ramps else 1
     dt_nominal = 1.0 / n_steps
     dt, t, steps, retries, previous = dt_nominal, 0.0, [], 0, None
     broken = None  # what break_symmetry did from the current state (once per state)
     converged = formulation.u.x.array.copy()  # restored if the path stops
     # a path that stalls below dt_min has failed; without ramps a smaller step changes nothing
-    dt_min = dt_nominal / 2.0 ** load["max_retries"] if scene.ramps else dt_nominal
+    dt_min = dt_nominal / 2.0 ** load.max_retries if scene.ramps else dt_nominal
     while t < 1.0 - 1e-12:
         next_grid = (np.floor(t / dt_nominal + 1e-9) + 1.0) * dt_nominal
-        t_new = min(1.0, t + dt) if load["adaptive"] else min(1.0, t + dt, next_grid)
+        t_new = min(1.0, t + dt) if load.adaptive else min(1.0, t + dt, next_grid)
         t_new = min([t_new] + [s for s in stops if s > t + 1e-12])
         values = ramp_values(scene, t_new)
         saved = formulation.u.x.array.copy()
@@ -292,7 +292,7 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         if not ok:
             formulation.u.x.array[:] = saved
             retries += 1
-            last = dt / 2.0 < dt_min or retries > load["max_retries"]
+            last = dt / 2.0 < dt_min or retries > load.max_retries
             report(f"  step at t = {t_new:.4g} failed ({snes_reason_name(reason)}, "
                    f"{its} iterations, residual {res:.3e}"
                    + (", striction line at an edge" if striction else "")
@@ -332,9 +332,9 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         steps.append(LoadStep(len(steps) + 1, t, recorded, its, float(res), retries, obs))
         report(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"
                + "".join(f"  {k} = {_fmt(v)}" for k, v in list(obs.items())[:3]))
-        if load["adaptive"] and its <= 4:
+        if load.adaptive and its <= 4:
             dt = min(2.0 * dt, 4 * dt_nominal)
-        elif not load["adaptive"]:
+        elif not load.adaptive:
             dt = min(2.0 * dt, dt_nominal)
         retries = 0
     return steps

@@ -178,13 +178,13 @@ def _scene(sim):
 
 def _stiffness(scene):
     if scene.model == "rod":
-        return scene.rod["bending_stiffness"][0]
-    return scene.ribbon["bending_modulus"] * scene.ribbon["width"]
+        return scene.rod.bending_stiffness[0]
+    return scene.ribbon.bending_modulus * scene.ribbon.width
 
 
 def _stations(sim, n=None):
     L = _scene(sim).length
-    n = n or 8 * _scene(sim).data["mesh"]["elements"] + 1
+    n = n or 8 * _scene(sim).mesh.elements + 1
     return np.linspace(0.0, L, n)
 
 
@@ -218,7 +218,7 @@ def _final(sim, key):
         v = np.ravel(row[key])
         return float(v[0]) if v.size == 1 else v
     name, field = key.split(".")
-    v = getattr(_scene(sim).end(name), field)
+    v = getattr(_scene(sim).ends[name], field)
     return np.asarray(v, float) if isinstance(v, tuple) else float(v)
 
 
@@ -244,7 +244,7 @@ def check_ribbon_helix(sim, expect):
     the measured max |eta' W| within [eta_prime_w_min, eta_prime_w_max]."""
     s = _scene(sim)
     r = s.ribbon
-    w = exact.ribbon_helix_wrench(expect["omega1"], expect["eta"], r["bending_modulus"], r["width"])
+    w = exact.ribbon_helix_wrench(expect["omega1"], expect["eta"], r.bending_modulus, r.width)
     S = _stations(sim)
     v = sim.sampler.at(S)
     scale_M = np.abs(w["M"]).max()
@@ -254,7 +254,7 @@ def check_ribbon_helix(sim, expect):
               "x": np.abs(v["x"] - x_exact).max() / s.length}
     if sim.formulation.has_eta:
         errors["eta"] = np.abs(v["eta"] - expect["eta"]).max() / abs(expect["eta"])
-    E_exact = s.length * 0.5 * r["bending_modulus"] * r["width"] * expect["omega1"] ** 2 * (
+    E_exact = s.length * 0.5 * r.bending_modulus * r.width * expect["omega1"] ** 2 * (
         1.0 + expect["eta"] ** 2) ** 2
     errors["energy"] = _rel(sim.summary["energy"], E_exact)
     _assert_small(errors, expect["tol"], "helix")
@@ -272,7 +272,7 @@ def check_cantilever_elastica(sim, expect):
     s = _scene(sim)
     B, L = _stiffness(s), s.length
     for row in sim.summary["observables"]:
-        P = np.ravel(row["end.force"])[2] if "end.force" in row else s.end("end").force[2]
+        P = np.ravel(row["end.force"])[2] if "end.force" in row else s.ends["end"].force[2]
         ref = exact.elastica_cantilever(P * L**2 / B)
         tip = np.array(row["end_position"]) / L
         errors = {"tip_x": abs(tip[0] - ref["tip_x_over_L"]), "tip_z": abs(tip[2] - ref["tip_z_over_L"]),
@@ -300,7 +300,7 @@ def check_pinned_elastica(sim, expect):
     B, L = _stiffness(s), s.length
     P_E = np.pi**2 * B / L**2
     for row in sim.summary["observables"]:
-        delta = -np.ravel(row.get("end.displacement", s.end("end").displacement))[0] / L
+        delta = -np.ravel(row.get("end.displacement", s.ends["end"].displacement))[0] / L
         alpha = _alpha_of_shortening(delta)
         if alpha == 0.0:
             # held at exactly its length, the strip's shortening is second order in its
@@ -326,7 +326,7 @@ def check_clamped_elastica(sim, expect):
     s = _scene(sim)
     B, L = _stiffness(s), s.length
     for row in sim.summary["observables"]:
-        delta = -np.ravel(row.get("end.displacement", s.end("end").displacement))[0] / L
+        delta = -np.ravel(row.get("end.displacement", s.ends["end"].displacement))[0] / L
         ref = exact.elastica_pinned(_alpha_of_shortening(delta))
         P = abs(row["start_force"][0])
         errors = {"P": _rel(P / (4.0 * np.pi**2 * B / L**2), ref["P_over_PE"]),
@@ -342,7 +342,7 @@ def check_pure_twist(sim, expect):
     2 pi, where the end quaternion alone cannot tell), the centre-line straight."""
     s = _scene(sim)
     theta, L = _final(sim, "end.rotation_angle"), s.length
-    k = s.rod["twisting_stiffness"] if s.model == "rod" else 4.0 * _stiffness(s)
+    k = s.rod.twisting_stiffness if s.model == "rod" else 4.0 * _stiffness(s)
     S = _stations(sim)
     v = sim.sampler.at(S)
     tau = theta / L
@@ -388,7 +388,7 @@ def check_s_shape(sim, expect):
     half = exact.elastica_cantilever(P * (0.5 * L) ** 2 / B)
     mid_exact = 0.5 * L * np.array([half["tip_x_over_L"], 0.0, half["tip_z_over_L"]])
     v = sim.sampler.at([0.5 * L, L])
-    S = _stations(sim, 8 * _scene(sim).data["mesh"]["elements"] + 2)  # L/2 not a station
+    S = _stations(sim, 8 * _scene(sim).mesh.elements + 2)  # L/2 not a station
     w = sim.sampler.at(S)
     E_exact = 2.0 * half["energy_normalized"] * B / (0.5 * L)
     errors = {"midpoint": np.abs(v["x"][0] - mid_exact).max() / L,
@@ -405,7 +405,7 @@ def check_s_shape(sim, expect):
 def _michell_energy(scene, linking_number):
     """Circle of a closed isotropic rod with uniform twist 2 pi Lk / L (Michell)."""
     L = scene.length
-    B1, C = scene.rod["bending_stiffness"][0], scene.rod["twisting_stiffness"]
+    B1, C = scene.rod.bending_stiffness[0], scene.rod.twisting_stiffness
     return 0.5 * B1 * (2 * np.pi / L) ** 2 * L + 0.5 * C * (2 * np.pi * linking_number / L) ** 2 * L
 
 
@@ -415,7 +415,7 @@ def check_ring(sim, expect):
     half-turns asked for (the Dirichlet condition alone allows k/2 plus any integer: that is
     another band); a rod ring is Michell's twisted circle, with its energy at that Lk."""
     s = _scene(sim)
-    k = s.data["closure"]["half_turns"]
+    k = s.closure.half_turns
     L = s.length
     v = sim.sampler.at([0.0, L])
     d0 = [v[f"d{i}"][0] for i in (1, 2, 3)]
