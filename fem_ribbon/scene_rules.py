@@ -9,10 +9,14 @@ from dataclasses import replace
 
 import numpy as np
 
-from .schema import ROOM, fail, number, scale, vector
-from .scene_tables import NO_ETA_MODELS, RAMPABLE, Ramp
+from .schema import ROOM, fail, number, ramp_value, scale
+from .scene_tables import NO_ETA_MODELS, RAMPABLE, End, Ramp
 
-__all__ = ["apply", "held_taut"]
+__all__ = ["apply", "held_taut", "CLOSED_END"]
+
+# A ribbon.bending_modulus given beside youngs_modulus and thickness must agree with the D they
+# give to this relative tolerance (a resolved scene written with 12 or more digits does)
+D_AGREES = 1e-12
 
 def _ratio(key, values, scale, what):
     """Refuse `values` (numbers) whose largest magnitude over `scale` exceeds ROOM."""
@@ -52,18 +56,24 @@ def _check_ribbon(s):
     Sadowsky model on naturally flat rectangular ribbons only."""
     r = s.ribbon
     D = r.bending_modulus
-    if D is None and (r.youngs_modulus, r.thickness) != (None, None):
+    Y, h = r.youngs_modulus, r.thickness
+    if D is not None and (Y is None) != (h is None):
+        fail("ribbon.bending_modulus", "give either bending_modulus or youngs_modulus+thickness")
+    if (Y, h) != (None, None):
         for key, other in (("youngs_modulus", "thickness"), ("thickness", "youngs_modulus")):
             if getattr(r, key) is None:
                 fail(f"ribbon.{key}", f"needed with ribbon.{other} (D = Y h^3 / (12 (1 - "
                                       "nu^2))); give both, or ribbon.bending_modulus alone")
-        Y, h = r.youngs_modulus, r.thickness
-        D = scale("ribbon.thickness", Y * h * h * h / (12.0 * (1.0 - r.poisson_ratio ** 2)),
-                  f"with ribbon.youngs_modulus = {Y:g}, D = Y h^3 / (12 (1 - nu^2))")
+        derived = scale("ribbon.thickness", Y * h * h * h / (12.0 * (1.0 - r.poisson_ratio ** 2)),
+                        f"with ribbon.youngs_modulus = {Y:g}, D = Y h^3 / (12 (1 - nu^2))")
+        # a resolved scene writes the D that Y and h give beside them: that one is accepted
+        if D is not None and not math.isclose(D, derived, rel_tol=D_AGREES, abs_tol=0.0):
+            fail("ribbon.bending_modulus", "give either bending_modulus or youngs_modulus+"
+                 f"thickness (or the D they give, Y h^3 / (12 (1 - nu^2)) = {derived!r}), "
+                 f"got {D!r}")
+        D = derived
     elif D is None:
         D = 1.0
-    elif r.youngs_modulus is not None or r.thickness is not None:
-        fail("ribbon.bending_modulus", "give either bending_modulus or youngs_modulus+thickness")
     r = replace(r, bending_modulus=D)
     if s.is_ribbon:
         _width("ribbon.width", r.width, r)
@@ -89,16 +99,24 @@ def _width(key, W, r):
     scale(key, r.bending_modulus * W, "the stiffness D W")
 
 
+# The end of a closed ribbon: nothing held, nothing loaded, no eta (the closure sets it).
+CLOSED_END = End(eta="natural")
+
+
 def _check_closure(s, end_given):
-    """A closed ribbon: the start clamped, no [end] table; its linking number observed."""
+    """A closed ribbon: the start clamped, no [end] table (or one that only repeats the end the
+    closure implies, CLOSED_END, as a resolved scene writes it); its linking number observed."""
     if not s.closure.closed:
         return s
     if s.start.type != "clamped":
         fail("start.type", "a closed ribbon needs start.type = 'clamped': it fixes the rigid motion")
-    if s.end.type != "free" or end_given:
-        given = ", ".join(f"end.{k}" for k in end_given)
-        fail("end.type", f"a closed ribbon's end is set by the closure (closure.closed = true): "
-                         f"leave the [end] table ({given}) out")
+    other = [f"end.{k}" for k in end_given if getattr(s.end, k) != getattr(CLOSED_END, k)]
+    if s.end.type != CLOSED_END.type or other:
+        fail("end.type", "a closed ribbon's end is set by the closure (closure.closed = true): "
+                         "leave the [end] table out (it may only repeat that end, free, unmoved, "
+                         "unloaded, eta natural, as a resolved scene writes it); here "
+                         f"{', '.join(other or ['end.type'])} differ")
+    s = replace(s, end=CLOSED_END)
     if "linking" in s.output.observables:
         return s
     return replace(s, output=replace(s.output, observables=s.output.observables + ("linking",)))
@@ -133,17 +151,12 @@ def _check_ramps(s):
         if not isinstance(p, str) or p not in RAMPABLE:
             fail(f"{key}.parameter", f"must be one of {', '.join(RAMPABLE)}, got {p!r}")
         _check_ramp_target(s, f"{key}.parameter", p)
-        values = [_ramp_value(f"{key}.{k}", r[k], RAMPABLE[p]) for k in ("start", "stop")]
+        values = [ramp_value(f"{key}.{k}", r[k], RAMPABLE[p]) for k in ("start", "stop")]
         if p == "ribbon.width":
             for k, v in zip(("start", "stop"), values):
                 _width(f"{key}.{k}", v[0], s.ribbon)
         ramps.append(Ramp(p, *values))
     return replace(s, load=replace(s.load, ramp=tuple(ramps)))
-
-
-def _ramp_value(key, value, n):
-    """A ramp's start or stop: a number (n = 1) or a list of n numbers, as a tuple."""
-    return (number(key, value),) if n == 1 else vector(key, value, n)
 
 
 def _check_ramp_target(s, key, p):

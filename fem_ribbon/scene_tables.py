@@ -82,8 +82,14 @@ class End:
 class Ramp:
     """One parameter ramped linearly from start to stop along the load path."""
     parameter: str
-    start: tuple
+    start: tuple  # its n numbers, n = RAMPABLE[parameter] (1 for a scalar)
     stop: tuple
+
+    def plain(self):
+        """The ramp as a scene file writes it: a scalar parameter's start and stop as numbers."""
+        scalar = RAMPABLE.get(self.parameter) == 1 and len(self.start) == len(self.stop) == 1
+        value = (lambda v: float(v[0])) if scalar else (lambda v: [float(c) for c in v])
+        return {"parameter": self.parameter, "start": value(self.start), "stop": value(self.stop)}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -126,7 +132,8 @@ class Mesh:
 class Closure:
     """A closed centre-line: x(L) = x(0), the frame at L that of 0 turned about d3."""
     closed: bool = param(False, "close the centre-line (the start must be clamped: it fixes "
-                         "the rigid motion; no [end] table); adds the `linking` observable")
+                         "the rigid motion; no [end] table, or one that only repeats the free end the "
+                         "closure implies); adds the `linking` observable")
     half_turns: int = param(0, "the end frame is the start's turned by this many half-turns "
                             "about d3 (1: a Möbius band)", low=0, high=20)
 

@@ -10,7 +10,8 @@ import dataclasses
 import math
 
 __all__ = ["SceneError", "Spec", "param", "table", "specs_of", "tables_of", "resolve", "check",
-           "plain", "markdown_rows", "fail", "number", "vector", "scale", "ROOM", "UNIT_POWERS"]
+           "plain", "markdown_rows", "fail", "number", "vector", "ramp_value", "scale", "ROOM",
+           "UNIT_POWERS"]
 
 SPEC, TABLE = "fem_ribbon.spec", "fem_ribbon.table"  # keys of a field's metadata
 
@@ -25,6 +26,7 @@ UNIT_POWERS = {"-": (0, 0), "rad": (0, 0), "m": (1, 0), "1/m": (-1, 0), "N": (-2
 # their squares and products, which must stay finite and non-zero.  Every physical scene is
 # decades inside (L from 1e-6 to 1e3 m and D from 1e-12 to 1e9 N m give scales of 1e-30..1e30).
 ROOM = 1e150
+EPS = 2.0 ** -52  # the spacing of floats at 1
 
 
 class SceneError(ValueError):
@@ -183,13 +185,25 @@ def _check_vector(key, spec, value, bound_of):
     v = [number(f"{key}[{i}]", c, spec.low, spec.high, spec.low_open, spec.high_open)
          for i, c in enumerate(value)]
     if spec.unit_vector:
-        norm = math.hypot(*v)  # no overflow of the squares
-        if norm == 0.0:
-            fail(key, "must be a non-zero vector")
-        v = [c / norm for c in v]
+        v = _unit(key, v)
     for i, c in enumerate(v if spec.scale else ()):
         scale(f"{key}[{i}]", c, f"{spec.scale}{i + 1}")
     return tuple(v)
+
+
+def _unit(key, v):
+    """`v` normalized, idempotently: a vector that is a unit vector to 2 ulps is kept as it is,
+    and any other is scaled by its largest component first (no overflow of the squares, no
+    precision lost in subnormal ones), so that its normalized form is a unit vector to 1 ulp,
+    which a second normalization keeps (a resolved scene validates to itself)."""
+    if abs(math.hypot(*v) - 1.0) <= 2.0 * EPS:
+        return v
+    largest = max(abs(c) for c in v)
+    if largest == 0.0:
+        fail(key, "must be a non-zero vector")
+    v = [c / largest for c in v]
+    norm = math.hypot(*v)
+    return [c / norm for c in v]
 
 
 def _check_list(key, spec, value, bound_of):
@@ -218,6 +232,18 @@ def _check_identifier(key, spec, value, bound_of):
 def vector(key, value, n):
     """`value` as a tuple of n finite floats, else a SceneError."""
     return _check_vector(key, Spec("vector", (), "", n=n), value, None)
+
+
+def ramp_value(key, value, n):
+    """A ramp's start or stop as a tuple of n finite floats: a list of n numbers, or for a
+    scalar parameter (n = 1) a number, or a list of that one number."""
+    if n != 1:
+        return vector(key, value, n)
+    if isinstance(value, (list, tuple)):
+        if len(value) != 1 or isinstance(value[0], bool) or not isinstance(value[0], (int, float)):
+            fail(key, f"must be a number (or a list of that one number), got {value!r}")
+        value = value[0]
+    return (number(key, value),)
 
 
 CHECKS = {"number": _check_number, "integer": _check_integer, "bool": _check_bool,
@@ -249,7 +275,10 @@ def resolve(cls, given, where, bound_of=None, defaults=None):
 
 
 def plain(value):
-    """A table (or any value in one) as TOML-like dicts, lists and scalars."""
+    """A table (or any value in one) as TOML-like dicts, lists and scalars: what a scene file
+    would say (a dataclass with a `plain` method writes itself)."""
+    if callable(getattr(value, "plain", None)):
+        return value.plain()
     if dataclasses.is_dataclass(value):
         return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, (list, tuple)):
