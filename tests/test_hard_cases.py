@@ -133,6 +133,9 @@ def fixes(summary, log):
         out.append(f"saddles left={left}")  # symmetry broken along an unstable mode
     if len(found) - left:
         out.append(f"saddles kept={len(found) - left}")  # an escape tried and given up
+    broken = [r["symmetry_broken"] for r in rows if "symmetry_broken" in r]
+    if broken:
+        out.append("symmetry broken (mode " + ", ".join(str(b["mode"]) for b in broken) + ")")
     relaxed = sum("relaxing" in line for line in log)
     if relaxed:
         out.append(f"step relaxation={relaxed}")
