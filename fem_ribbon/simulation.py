@@ -19,7 +19,8 @@ from .scene import ramp_values, snapshot_fractions
 from .starts import set_start
 from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path
 from .units import DIMENSIONS, ONE
-from .stability import (DENSE_DOFS, EIGENVALUES, constrained_hessian_eigenvalues, critical_mode,
+from .solver import SYMMETRY_MODES
+from .stability import (DENSE_DOFS, EIGENVALUES, constrained_hessian_eigenvalues, critical_modes,
                         is_flat_and_straight, leave_saddles, stability_record)
 
 __all__ = ["Simulation", "run"]
@@ -95,9 +96,11 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         checked["saddles_left"], checked["eigenvalues"] = leave_saddles(solver, sampler.potential, say)
         return any(d["escaped"] for d in checked["saddles_left"])
 
+    modes = {"state": None, "modes": None}  # the symmetric state's modes, computed once
+
     def break_symmetry(index):
         """From a flat, straight state that Newton cannot leave, step along its index-th
-        critical mode."""
+        critical mode (the modes of one state are computed once for all its retries)."""
         if not is_flat_and_straight(fm):
             return None
         if not dense:
@@ -107,7 +110,12 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
                     f"one rank and up to {DENSE_DOFS} dofs: run serially, or give the scene an "
                     "initial.perturbation")
             return None
-        value, shares, mode = critical_mode(solver, index)
+        if modes["state"] is None or not np.array_equal(modes["state"], fm.u.x.array):
+            modes["state"] = fm.u.x.array.copy()
+            modes["modes"] = critical_modes(solver, SYMMETRY_MODES)
+        if index >= len(modes["modes"]):
+            return None
+        value, shares, mode = modes["modes"][index]
         fm.u.x.array[:] += mode
         fm.u.x.scatter_forward()
         return {"mode": index + 1, "eigenvalue": value,

@@ -233,10 +233,10 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     (e.g. off a saddle) and returns True if it did; the next step then starts without the
     secant predictor, which would extrapolate that jump.  `to_user(values)`, if given, maps the
     ramp values into the units a LoadStep records (the scene is the formulation's own).
-    `break_symmetry(index)`, if given, is tried once per converged state when Newton fails
-    from it: it moves the state along its index-th critical mode and returns what it did
-    (recorded in the step's observables as `symmetry_broken`), or None; the same increment is
-    then solved again from there, for index = 0, 1, ... up to SYMMETRY_MODES.
+    `break_symmetry(index)`, if given, is tried when Newton's matrix is singular at the state
+    a step starts from: it moves the state along its index-th critical mode and returns what it
+    did (recorded in the step's observables as `symmetry_broken`), or None; the same increment
+    is then solved again from there, for index = 0, 1, ... up to SYMMETRY_MODES.
 
     A failed increment is halved (up to load.max_retries times); then SolveFailure is raised
     with the converged steps attached as `.steps`, and the formulation holds the last
@@ -246,7 +246,7 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     n_steps = load.steps if scene.ramps else 1
     dt_nominal = 1.0 / n_steps
     dt, t, steps, retries, previous = dt_nominal, 0.0, [], 0, None
-    broken = None  # what break_symmetry did from the current state (once per state)
+    broken = None  # what break_symmetry did for the step being solved
     converged = formulation.u.x.array.copy()  # restored if the path stops
     # a path that stalls below dt_min has failed; without ramps a smaller step changes nothing
     dt_min = dt_nominal / 2.0 ** load.max_retries if scene.ramps else dt_nominal
@@ -266,13 +266,13 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         violations = solver.domain_violations
         predicted = formulation.u.x.array.copy()
         ok, its, res, reason = solver.solve()
-        if (not ok and break_symmetry is not None and not broken
+        if (not ok and break_symmetry is not None
                 and reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE):
             # Newton's matrix is singular at a symmetric state (a flat, straight strip) from
             # which the load admits no nearby symmetric equilibrium: a bifurcation.  (A step
             # that is merely too long fails otherwise, and is halved.)  The lowest modes are
-            # tried in turn; smaller increments start from the first.
-            broken, first = {"tried": True}, None
+            # tried in turn, and again at every smaller increment: the perturbed state is a
+            # seed for this load, not a state to go on from
             for index in range(SYMMETRY_MODES):
                 formulation.u.x.array[:] = saved
                 info = break_symmetry(index)
@@ -281,13 +281,10 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
                 report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}) "
                        f"from a symmetric state; symmetry broken along mode {index + 1} "
                        f"(eigenvalue {info['eigenvalue']:.4g})")
-                first = formulation.u.x.array.copy() if first is None else first
                 ok, its, res, reason = solver.solve()
                 if ok:
                     broken = info
                     break
-            if not ok and first is not None:
-                saved = predicted = first
         striction = solver.domain_violations > violations
         if not ok:
             formulation.u.x.array[:] = saved
@@ -309,7 +306,8 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
                        if retries > 1 else "")
                     + (f" ({solver.last_error})" if solver.last_error else "")
                     + ("; Newton steps were cut back where the striction line would reach an edge "
-                       "(|eta' W| -> 2)" if striction else "")
+                       "(|eta' W| -> 2): mesh.eta_slope = 'tanh' keeps every iterate inside"
+                       if striction else "")
                     + (f"; at the last converged step the striction line is at an edge "
                        f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model"
                        if slope > 2.0 * (1.0 - STRICTION_NEAR) else ""),

@@ -12,7 +12,7 @@ import scipy.linalg
 from . import compat
 
 __all__ = ["EIGENVALUES", "PRIMAL_FIELDS", "DENSE_DOFS", "constrained_hessian_eigenvalues",
-           "constrained_hessian_modes", "critical_mode", "is_flat_and_straight", "leave_saddles",
+           "constrained_hessian_modes", "critical_modes", "is_flat_and_straight", "leave_saddles",
            "stability_record"]
 
 PRIMAL_FIELDS = ("x", "q", "omega", "eta", "s", "u")
@@ -134,22 +134,22 @@ def is_flat_and_straight(formulation, tol=1e-8):
     return formulation.comm.allreduce(local, op=MPI.MAX) <= tol
 
 
-def critical_mode(solver, index=0, amplitude=0.05):
-    """The index-th lowest mode of the constrained Hessian at the current state, eta held (Zᵀ H Z of a
-    flat ribbon is zero along eta, which sets no shape), scaled so that its largest entry in x
-    or q is `amplitude` (x in units of L, q a half-angle [rad]).
+def critical_modes(solver, count=3, amplitude=0.05):
+    """The `count` lowest modes of the constrained Hessian at the current state, eta held (Zᵀ H Z
+    of a flat ribbon is zero along eta, which sets no shape), in the shape metric, each scaled
+    so that its largest entry in x or q is `amplitude` (x in units of L, q a half-angle [rad]).
 
-    The direction in which a symmetric state (a straight, flat strip) first gives way: the seed
-    with which a step that Newton cannot take from that state breaks the symmetry.  Returns
-    (eigenvalue, shares per field, mode over all dofs), or None where the dense check cannot
-    run (several ranks, or more than DENSE_DOFS dofs).
+    The directions in which a symmetric state (a straight, flat strip) gives way: the seeds
+    with which a step that Newton cannot take from that state breaks the symmetry.  Returns a
+    list of (eigenvalue, shares per field, mode over all dofs), or None where the dense check
+    cannot run (several ranks, or more than DENSE_DOFS dofs).
     """
     fm = solver.fm
     n = fm.W.dofmap.index_map.size_global * fm.W.dofmap.index_map_bs
     if fm.comm.size > 1 or n > DENSE_DOFS:
         return None
-    values, shares, modes = constrained_hessian_modes(solver, index + 1, vectors=True,
+    values, shares, modes = constrained_hessian_modes(solver, count, vectors=True,
                                                       hold=("eta",), metric="shape")
-    mode = modes[:, index]
     shape = fm.space.dofs("x", "q")
-    return float(values[index]), shares[index], mode * (amplitude / np.max(np.abs(mode[shape])))
+    return [(float(v), sh, m * (amplitude / np.max(np.abs(m[shape]))))
+            for v, sh, m in zip(values, shares, modes.T)]
