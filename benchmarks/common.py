@@ -4,7 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["band_state", "record_rate", "relaxed_mobius", "write_results"]
+__all__ = ["band_state", "record_rate", "relaxed_mobius", "run_or_stop", "write_results"]
 
 
 def record_rate(rows, error_key, label):
@@ -29,6 +29,16 @@ MOBIUS_SCENE = Path(__file__).resolve().parents[1] / "demos" / "mobius" / "mobiu
 # the scene's start only: relaxed at W/L = 1/30, no width steps, no dense Hessian
 MOBIUS_QUICK = ["load.steps=1", "load.max_retries=0", "load.relax=false",
                 "output.stability=false", "load.ramp=[]", "output.snapshots=[]"]
+
+
+def run_or_stop(scene):
+    """(Simulation, None), or (the Simulation of what converged, the failure's message)."""
+    from fem_ribbon.simulation import run
+    from fem_ribbon.solver import SolveFailure
+    try:
+        return run(scene, None, report=lambda *a: None), None
+    except SolveFailure as failure:
+        return failure.simulation, str(failure)
 
 
 def relaxed_mobius(overrides=()):

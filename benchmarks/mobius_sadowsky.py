@@ -54,13 +54,12 @@ from pathlib import Path
 
 import numpy as np
 
-from common import MOBIUS_SCENE, relaxed_mobius, write_results
+from common import MOBIUS_SCENE, relaxed_mobius, run_or_stop, write_results
 import dolfinx.fem as fem
 import dolfinx.mesh
 from fem_ribbon.observables import observe
 from fem_ribbon.scene import load_scene
-from fem_ribbon.simulation import run
-from fem_ribbon.solver import NonlinearSolver, SolveFailure
+from fem_ribbon.solver import NonlinearSolver
 from fem_ribbon.stability import constrained_hessian_eigenvalues, leave_saddles
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -260,11 +259,7 @@ def wunderlich_path(n, p):
         "output.snapshots=[" + ",".join(repr(w * L) for w in WIDTHS[1:-1]) + "]"]
     t0 = time.perf_counter()
     _iterations.clear()
-    try:
-        sim = run(load_scene(MOBIUS_SCENE, overrides), None, report=lambda *a: None)
-        stop = None
-    except SolveFailure as failure:
-        sim, stop = failure.simulation, str(failure)
+    sim, stop = run_or_stop(load_scene(MOBIUS_SCENE, overrides))
     rows = sim.summary["observables"]
     wall = time.perf_counter() - t0
     last = None

@@ -16,10 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from common import MOBIUS_SCENE, write_results
+from common import MOBIUS_SCENE, run_or_stop, write_results
 from fem_ribbon.scene import load_scene
-from fem_ribbon.simulation import run
-from fem_ribbon.solver import SolveFailure
 
 ROOT = Path(__file__).resolve().parents[1]
 meshes = [int(n) for n in (sys.argv[1] if len(sys.argv) > 1 else "64,128,256").split(",")]
@@ -33,11 +31,7 @@ def at_widths(n):
                  "output.xdmf=false", "output.plots=[]",
                  "output.snapshots=[" + ",".join(repr(w * L) for w in WIDTHS[1:]) + "]"]
     t0 = time.perf_counter()
-    try:
-        sim = run(load_scene(MOBIUS_SCENE, overrides), None, report=lambda *a: None)
-        stop = None
-    except SolveFailure as failure:
-        sim, stop = failure.simulation, str(failure)
+    sim, stop = run_or_stop(load_scene(MOBIUS_SCENE, overrides))
     rows = sim.summary["observables"]
     out = {"elements": n, "wall_time_s": time.perf_counter() - t0, "stop": stop}
     for w in WIDTHS:

@@ -285,6 +285,12 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
                 if ok:
                     broken = info
                     break
+        if not ok and recover is not None:
+            formulation.u.x.array[:] = predicted
+            report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}); relaxing")
+            ok = bool(recover())
+            if ok:
+                its, res = solver.snes.getIterationNumber(), solver.history[-1][1] if solver.history else 0.0
         striction = solver.domain_violations > violations
         if not ok:
             formulation.u.x.array[:] = saved
