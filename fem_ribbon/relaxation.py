@@ -12,7 +12,6 @@ nu = 0 must converge, and its result is an equilibrium of the scene itself.
 """
 import dataclasses
 
-import numpy as np
 
 __all__ = ["RelaxationResult", "escape_saddle", "relax"]
 

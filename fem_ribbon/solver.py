@@ -8,7 +8,6 @@ import dataclasses
 import time
 
 import numpy as np
-import ufl
 from petsc4py import PETSc
 
 import basix

@@ -311,8 +311,9 @@ def check_pinned_elastica(sim, expect):
             # the straight state is only resolved to the square root of the solver tolerance
             # (the energy, ~ w², to the tolerance itself)
             atol = 1e-10  # the solver's snes_atol in units of B/L² (fem_ribbon.solver)
-            errors = {"deflection": row["midspan_deflection"] / L / (4.0 * np.sqrt(atol) / expect["tol"]),
-                      "energy": abs(row["energy"]) * L / B}
+            deflection = row["midspan_deflection"] / L
+            assert deflection < 4.0 * np.sqrt(atol), f"straight at Delta = 0: deflection {deflection:.2e} L"
+            errors = {"energy": abs(row["energy"]) * L / B}
         else:
             ref = exact.elastica_pinned(alpha)
             P = abs(row["start_force"][0])

@@ -2,7 +2,7 @@
 import pytest
 
 from conftest import ROOT
-from fem_ribbon.scene import SceneError, scene_from_dict, load_scene, apply_overrides, markdown_table
+from fem_ribbon.scene import SceneError, scene_from_dict, load_scene, markdown_table
 
 BASE = {"model": "wunderlich", "ribbon": {"length": 1.0, "width": 0.1},
         "start": {"type": "clamped"}, "end": {"type": "free"}}
