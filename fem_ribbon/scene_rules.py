@@ -330,12 +330,32 @@ def _check_straight(s, values, tangent, where):
              "for pure twist) or 'rod'")
 
 
+def _check_continuation(s):
+    """Arclength needs a ramp (its line is the parameter); steps and the t range are ordered."""
+    c = s.continuation
+    if c.method != "arclength":
+        return s
+    if not s.ramps:
+        fail("continuation.method", "'arclength' follows the ramp line: give load.ramp at least "
+                                    "one {parameter, start, stop}")
+    if not c.ds_min <= c.ds <= c.ds_max:
+        fail("continuation.ds", f"must lie in [ds_min, ds_max] = [{c.ds_min:g}, {c.ds_max:g}], "
+                                f"got {c.ds:g}")
+    if not c.t_min < c.t_max:
+        fail("continuation.t_max", f"must exceed t_min = {c.t_min:g}, got {c.t_max:g}")
+    if c.direction == 0:
+        fail("continuation.direction", "must be 1 or -1, got 0")
+    if any(n < 1 for n in c.follow):
+        fail("continuation.follow", f"bifurcations are numbered from 1, got {list(c.follow)}")
+    return s
+
+
 def apply(s, end_given=()):
     """Every rule in order; `end_given` is the keys of the scene file's [end] table."""
     s = _check_ends(s)
     s = _check_ribbon(s)
     s = _check_closure(s, end_given)
     for rule in (_check_supports, _check_ramps, _check_scales, _check_mesh, _check_initial,
-                 _check_output, _check_reach):
+                 _check_output, _check_continuation, _check_reach):
         s = rule(s)
     return s

@@ -16,7 +16,7 @@ import math
 from .schema import markdown_rows, param, plain, specs_of, table, tables_of
 
 __all__ = ["Ribbon", "Rod", "End", "Ramp", "Load", "Mesh", "Closure", "Initial", "Solver",
-           "Output", "Scene", "TABLES", "DEFAULTS", "END_DEFAULTS", "RAMPABLE", "MODELS",
+           "Output", "Continuation", "Scene", "TABLES", "DEFAULTS", "END_DEFAULTS", "RAMPABLE", "MODELS",
            "NO_ETA_MODELS", "END_TYPES", "OBSERVABLES", "markdown_table"]
 
 MODELS = ("sadowsky", "wunderlich", "sadowsky_corrected", "rod")
@@ -191,6 +191,37 @@ class Output:
 
 
 @dataclasses.dataclass(frozen=True)
+class Continuation:
+    """Pseudo-arclength continuation along the ramp line (fem_ribbon.continuation)."""
+    method: str = param("load_path", "`load_path`: natural-parameter steps of [load]; `arclength`: "
+                        "pseudo-arclength continuation in the load fraction t of the ramps, "
+                        "through folds, with the stability of every point, folds and "
+                        "bifurcations located; writes `branch.csv`, `branch.json` and "
+                        "`bifurcation_diagram.png`", choices=("load_path", "arclength"))
+    ds: float = param(0.05, "first arclength step (‖δu‖²/n + δt², u dimensionless)",
+                      low=0.0, low_open=True, shown_range="[ds_min, ds_max]")
+    ds_min: float = param(1e-6, "smallest step: the branch stops below it", low=0.0, low_open=True)
+    ds_max: float = param(0.2, "largest step", low=0.0, low_open=True, shown_range=">= ds_min")
+    max_points: int = param(200, "points per branch", low=2, high=100000)
+    t_min: float = param(0.0, "the branch stops when the load fraction t leaves [t_min, t_max]",
+                         shown_range="< t_max")
+    t_max: float = param(1.0, "(t = 0 and 1 are the ramps' start and stop; t may go beyond)",
+                         shown_range="> t_min")
+    direction: int = param(1, "+1: start towards increasing t, −1: decreasing", low=-1, high=1,
+                           shown_range="−1 or 1")
+    max_newton: int = param(10, "Newton iterations of one corrector", low=1, high=200)
+    locate: bool = param(True, "locate folds and bifurcations (to ~1e-12 in t)")
+    follow: tuple = param((), "numbers (1, 2, ...) of the located bifurcations whose emanating "
+                          "branches are followed along the critical mode", kind="list",
+                          entries="integer")
+    xdmf_points: tuple = param((), "indices of main-branch points written as "
+                               "`branch_point_<i>.xdmf` (every located special is written too)",
+                               kind="list", entries="integer")
+    diagram: str = param("energy", "the diagram's ordinate: `energy` or a recorded observable "
+                         "(its first component if a vector)", kind="identifier")
+
+
+@dataclasses.dataclass(frozen=True)
 class Scene:
     """A validated scene: every default resolved, every table typed."""
     model: str = param("wunderlich", "`sadowsky` (eq:Energy6), `wunderlich` (eq:Energy5/"
@@ -207,6 +238,7 @@ class Scene:
     initial: Initial = table(Initial, "the starting state")
     solver: Solver = table(Solver, "the solver")
     output: Output = table(Output, "the outputs")
+    continuation: Continuation = table(Continuation, "arclength continuation")
     source: str = "<dict>"
 
     @property

@@ -52,7 +52,7 @@ class Spec:
     choices: tuple = ()       # choice: the values; list: the values its entries may take
     n: int = 0                # vector: its length
     unit_vector: bool = False  # vector: normalized (must be non-zero)
-    entries: str = ""         # list: "number" when each entry is a finite number
+    entries: str = ""         # list: "number" (finite numbers) or "integer" (integers >= 0)
     also: tuple = ()          # strings accepted besides the kind, e.g. "natural"
     optional: bool = False    # None (not set) accepted
     ramp: bool = False        # may be ramped along the load path (load.ramp)
@@ -214,6 +214,11 @@ def _check_list(key, spec, value, bound_of):
             fail(key, f"unknown entry {entry!r}; valid: {', '.join(spec.choices)}")
     if spec.entries == "number":
         return tuple(number(f"{key}[{j}]", v) for j, v in enumerate(value))
+    if spec.entries == "integer":
+        for j, v in enumerate(value):
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                fail(f"{key}[{j}]", f"must be an integer >= 0, got {v!r}")
+        return tuple(value)
     return tuple(value)
 
 

@@ -17,7 +17,7 @@ from .results.xdmf import XDMFWriter
 from .relaxation import relax
 from .scene import ramp_values, snapshot_fractions
 from .starts import set_start
-from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path
+from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path, snes_reason_name
 from .units import DIMENSIONS, ONE
 from .solver import SYMMETRY_MODES
 from .stability import (DENSE_DOFS, EIGENVALUES, constrained_hessian_eigenvalues, critical_modes,
@@ -122,18 +122,9 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
                 "mode_shares": {k: v for k, v in shares.items() if v > 1e-3}}
 
     def on_step(values, t):
-        obs = observe(sampler, names, scene)
+        obs = point_observables(fm, solver, sampler, names, scene)
         if checked["saddles_left"]:
             obs["saddles_left"] = checked["saddles_left"]
-        if fm.is_ribbon:
-            margin = solver.striction_margin()
-            # min(1 - V±/V_c), eq:logArgumentPositive1; inf for Sadowsky's models, which have no
-            # striction line: not recorded (JSON has no inf, and a non-finite summary fails)
-            if np.isfinite(margin):
-                obs["striction_margin"] = margin
-            obs["width_over_length"] = float(fm.c["ribbon.width"].value) / fm.length
-            if fm.kappa_g == 0.0 and np.isfinite(margin):
-                obs["max_abs_eta_prime_w"] = 2.0 * (1.0 - margin)  # 1 - |eta'| W/2 at the worst node
         if stability:
             ev = checked["eigenvalues"]
             obs.update(stability_record(ev if ev is not None
@@ -147,7 +138,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         return obs
     on_step.done = []
 
-    failure, steps, relaxation, first = None, [], None, None
+    failure, steps, relaxation, first, continued = None, [], None, None, None
     if scene.initial.relax:
         fm.set_boundary_values(ramp_values(solve_scene, 0.0))  # relax the start of the path
         relaxation = relax(fm, solver, sampler.potential, report=say)
@@ -170,9 +161,13 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
             recover = lambda: relax(fm, solver, sampler.potential, nu_start=1e2,
                                     report=lambda *a: None).converged
         try:
-            steps = run_load_path(fm, solver, solve_scene, on_step, say, stops=stops,
-                                  recover=recover, polish=polish, break_symmetry=break_symmetry,
-                                  to_user=lambda v: _user_values(fm, v))
+            if scene.continuation.method == "arclength":
+                steps, continued = follow_branches(fm, solver, sampler, fields, scene, out, say)
+            else:
+                steps = run_load_path(fm, solver, solve_scene, on_step, say, stops=stops,
+                                      recover=recover, polish=polish,
+                                      break_symmetry=break_symmetry,
+                                      to_user=lambda v: _user_values(fm, v))
         except SolveFailure as err:
             failure, steps = err, err.steps
             say(f"fem_ribbon: FAILED: {err}")
@@ -183,6 +178,9 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     summary = _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start)
     if start_info:
         summary["start"] = start_info
+    if continued:
+        summary["continuation"] = continued
+        files.update(continued["files"])
     if stability and steps:
         summary["stability"] = {k: steps[-1].observables[k] for k in _STABILITY_KEYS}
         say(f"fem_ribbon: constrained Hessian: {summary['stability']['negative']} negative, "
@@ -226,6 +224,108 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
 
 
 _STABILITY_KEYS = ("lowest_eigenvalues", "negative", "near_zero")
+
+
+def point_observables(fm, solver, sampler, names, scene):
+    """The scene's observables at the current state, with the ribbon's striction margins."""
+    obs = observe(sampler, names, scene)
+    if fm.is_ribbon:
+        margin = solver.striction_margin()
+        # min(1 - V±/V_c), eq:logArgumentPositive1; inf for Sadowsky's models, which have no
+        # striction line: not recorded (JSON has no inf, and a non-finite summary fails)
+        if np.isfinite(margin):
+            obs["striction_margin"] = margin
+        obs["width_over_length"] = float(fm.c["ribbon.width"].value) / fm.length
+        if fm.kappa_g == 0.0 and np.isfinite(margin):
+            obs["max_abs_eta_prime_w"] = 2.0 * (1.0 - margin)  # 1 - |eta'| W/2 at the worst node
+    return obs
+
+
+def ramp_parameter(fm, t):
+    """The ramps at load fraction t in the user's units: the first ramp's value as a scalar
+    (for a vector, its component that changes most along the ramp) and {name: value}."""
+    values = _user_values(fm, ramp_values(fm.scene, t))
+    r = fm.scene.ramps[0]
+    i = int(np.argmax(np.abs(np.asarray(r.stop) - np.asarray(r.start))))
+    return float(np.ravel(values[r.parameter])[i]), values
+
+
+def follow_branches(fm, solver, sampler, fields, scene, out, say):
+    """Pseudo-arclength continuation from t = 0 (fem_ribbon.continuation); returns the main
+    branch as LoadSteps and the continuation's record (branches, specials, files)."""
+    from .continuation import Continuation, ContinuationSettings
+    from .problem import Problem
+    from .results.branch import branch_rows, special_rows
+    c = scene.continuation
+    problem = Problem(fm, solver)
+    problem.set_parameter(0.0)
+    ok, its, res, reason = solver.solve()
+    if not ok:
+        err = SolveFailure(f"the branch's first point (t = 0) did not converge: SNES reason "
+                           f"{snes_reason_name(reason)} after {its} iterations, residual "
+                           f"{res:.3e}", reason=snes_reason_name(reason), step=0, t=0.0,
+                           residual=res)
+        err.steps = []
+        raise err
+    settings = ContinuationSettings(
+        ds=c.ds, ds_min=c.ds_min, ds_max=c.ds_max, max_points=c.max_points, t_min=c.t_min,
+        t_max=c.t_max, direction=c.direction, max_newton=c.max_newton, locate=c.locate,
+        follow=tuple(c.follow))
+    names = scene.output.observables
+    cont = Continuation(problem, settings, report=say, energy=sampler.energy,
+                        observe=lambda: point_observables(fm, solver, sampler, names, scene))
+    say(f"fem_ribbon: arclength continuation in the load fraction t of "
+        f"{', '.join(r.parameter for r in scene.ramps)}")
+    branches = cont.run()
+    parameter = lambda t: ramp_parameter(fm, t)
+    rows, specials = branch_rows(branches, parameter), special_rows(cont.specials, parameter)
+    files = {}
+    if out:
+        files = _write_branch_outputs(cont, branches, rows, specials, fm, fields, scene, out)
+    main = branches[0]
+    steps = [LoadStep(pt.index, pt.t, parameter(pt.t)[1], pt.iterations, 0.0, 0,
+                      dict(pt.observables, negative=pt.negative, stable=pt.stable, kind=pt.kind,
+                           lowest_eigenvalues=pt.eigenvalues))
+             for pt in main.points]
+    problem.set_parameter(main.points[-1].t)  # the state the summary and picture describe
+    problem.set_state(main.states[-1])
+    record = {"branches": [{"number": b.number, "points": len(b.points),
+                            "stop_reason": b.stop_reason,
+                            "from_bifurcation": (cont.specials.index(b.origin) + 1
+                                                 if b.origin is not None else None)}
+                           for b in branches],
+              "specials": specials, "files": files}
+    return steps, record
+
+
+def _write_branch_outputs(cont, branches, rows, specials, fm, fields, scene, out):
+    """branch.csv/json, the diagram, and XDMF of the chosen points and of every special."""
+    from .results.branch import plot_diagram, write_branches
+    files = {}
+    r = scene.ramps[0]
+    if fm.comm.rank == 0:
+        files.update(write_branches(out, rows, specials, {"parameter": r.parameter,
+                                                          "ordinate": scene.continuation.diagram}))
+        label = r.parameter if len(r.start) == 1 else (
+            f"{r.parameter}[{int(np.argmax(np.abs(np.subtract(r.stop, r.start))))}]")
+        files["diagram"] = plot_diagram(out / "bifurcation_diagram.png", rows, specials,
+                                        scene.continuation.diagram, label)
+    if scene.output.xdmf:
+        chosen = [(f"branch_point_{i}", branches[0].points[i].t, branches[0].states[i])
+                  for i in scene.continuation.xdmf_points if i < len(branches[0].points)]
+        chosen += [(f"{sp.kind}_{n}", sp.t, sp.state) for n, sp in enumerate(cont.specials, 1)
+                   if sp.state is not None]
+        for name, t, state in chosen:
+            cont.p.set_parameter(t)
+            cont.p.set_state(state)
+            fields.update()
+            path = str(out / f"{name}.xdmf")
+            w = XDMFWriter(path, fields)
+            w.write(float(t))
+            w.close()
+            files[name] = path
+    return files
+
 
 
 def _user_values(fm, values):

@@ -21,11 +21,12 @@ def _cell(v):
     return "" if isinstance(v, float) and not math.isfinite(v) else repr(v)
 
 
-def write_table(path, rows):
-    """One line per converged step, one column per scalar observable (and ramped scalar)."""
+def write_table(path, rows, labels=()):
+    """One line per converged step, one column per scalar observable (and ramped scalar), and
+    the columns `labels` (strings or booleans) first."""
     rows = [{k: (v[0] if isinstance(v, list) and len(v) == 1 else v) for k, v in r.items()}
             for r in rows]
-    names = scalar_columns(rows)
+    names = [k for k in labels if all(k in r for r in rows)] + scalar_columns(rows)
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(names)

@@ -1,0 +1,413 @@
+"""Pseudo-arclength continuation of F(u, t) = 0, with folds and bifurcations located.
+
+A branch is the curve (u(s), t(s)) of equilibria, s its arclength in the metric
+‖(δu, δt)‖² = ‖δu‖²/n + δt² (n the number of dofs: ‖δu‖²/n is the mean square change of a
+dimensionless dof, so the step weighs the state and the parameter alike).  Each step is Keller's:
+a predictor along the unit tangent τ = (τ_u, τ_t) from the last point (u0, t0), then Newton on
+
+    F(u, t) = 0,    N(u, t) = τ_u·(u − u0)/n + τ_t (t − t0) − ds = 0,
+
+solved by block elimination with the factored J (two solves per iteration:
+J a = −F, J b = ∂F/∂t); the bordered system stays regular at a fold, where J is singular but
+[[J, F_t], [τ_uᵀ/n, τ_t]] is not, so the path goes round folds in t.
+
+Along the branch each point's stability is the count of negative eigenvalues of the
+constrained Hessian (fem_ribbon.stability).  Between two points
+- a sign change of τ_t is a fold: it is located by the zero of τ_t along the arc (brentq in s);
+- a change of the negative count with no fold between is a bifurcation: it is located by the
+  zero of the eigenvalue that crosses, as a function of t (brentq, each value an equilibrium
+  solved by Newton at that t).
+At a located bifurcation the branch can be switched: the new branch starts along the critical
+mode φ, with τ = (φ, 0) (exact for a pitchfork; for a transcritical point the hyperplane
+orthogonal to φ still cuts the other branch).
+"""
+import dataclasses
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .problem import LinearSolveError, Problem
+from .stepsize import Stepsize
+from .stability import EIGENVALUES, constrained_hessian_modes, is_flat_and_straight, stability_record
+
+__all__ = ["BranchPoint", "Branch", "Special", "Continuation", "ContinuationSettings"]
+
+ETA_SHIFT_MAX = 1.0     # as the Newton solve's (fem_ribbon.solver)
+ETA_SHIFT_FLOOR = 1e-10  # keeps J regular along eta at a flat state (where eta sets no shape)
+MIN_TANGENT_COSINE = 0.5  # a step that turns the tangent by more than 60° is cut: a jump
+
+
+@dataclasses.dataclass
+class ContinuationSettings:
+    """What a continuation does: step sizes (arclength), bounds on t, what it looks for."""
+    ds: float = 0.05
+    ds_min: float = 1e-6
+    ds_max: float = 0.2
+    max_points: int = 200
+    t_min: float = 0.0
+    t_max: float = 1.0
+    direction: int = 1
+    max_newton: int = 10
+    locate: bool = True
+    follow: tuple = ()  # indices (1, 2, ...) of located bifurcations whose branches are followed
+    eigenvalues: int = EIGENVALUES
+
+
+@dataclasses.dataclass
+class BranchPoint:
+    """One equilibrium of a branch."""
+    branch: int
+    index: int
+    t: float
+    energy: float
+    iterations: int
+    ds: float
+    tangent_t: float
+    negative: int
+    eigenvalues: list
+    kind: str = "regular"  # start, regular, fold, bifurcation, switch
+    observables: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def stable(self):
+        """No negative eigenvalue of the constrained Hessian."""
+        return self.negative == 0
+
+
+@dataclasses.dataclass
+class Special:
+    """A located fold or bifurcation of a branch."""
+    kind: str  # "fold" or "bifurcation"
+    branch: int
+    between: tuple  # indices of the two branch points it lies between
+    t: float
+    t_error: float  # bracket width of the location in t
+    negative_before: int
+    negative_after: int
+    state: object = None  # PETSc Vec of the state there
+    mode: object = None   # PETSc Vec of the critical mode (bifurcations)
+    point: object = None  # the BranchPoint recorded there
+
+
+@dataclasses.dataclass
+class Branch:
+    """The points of one branch and the specials found on it."""
+    number: int
+    points: list = dataclasses.field(default_factory=list)
+    states: list = dataclasses.field(default_factory=list)  # PETSc Vec per point
+    tangents: list = dataclasses.field(default_factory=list)  # (Vec, t-component) per point
+    specials: list = dataclasses.field(default_factory=list)
+    origin: object = None  # the Special it was switched from
+    stop_reason: str = ""
+
+
+class Continuation:
+    """Follows branches of a Problem; `observe()` gives a point's observables, `to_user(t)` the
+    parameter in the user's units, `report` prints."""
+
+    def __init__(self, problem: Problem, settings: ContinuationSettings, observe=None,
+                 energy=None, report=print, hold_eta_when_flat=True):
+        self.p = problem
+        self.s = settings
+        self.observe = observe or (lambda: {})
+        self.energy = energy or (lambda: 0.0)
+        self.report = report
+        self.hold_eta_when_flat = hold_eta_when_flat
+        self.w = 1.0 / problem.size
+        rtol, atol, _, _ = problem.solver.snes.getTolerances()
+        self.atol, self.rtol = atol, rtol
+        self.branches = []
+        self.specials = []
+
+    # -- linear algebra ---------------------------------------------------------------------
+    def _dot(self, a, b):
+        return self.w * a.dot(b)
+
+    def _factor(self, norm):
+        shift = min(norm, ETA_SHIFT_MAX) if np.isfinite(norm) else ETA_SHIFT_MAX
+        self.p.jacobian(max(shift, ETA_SHIFT_FLOOR) if self.p.fm.has_eta else 0.0)
+
+    def tangent(self, tau_u, tau_t):
+        """Unit tangent at the current state, oriented along the previous tangent (τ_u, τ_t)."""
+        p = self.p
+        self._factor(0.0)
+        Ft = p.dF_dt(p.solver.b.duplicate())
+        b = p.solve(Ft, Ft.duplicate())
+        z_t = 1.0 / (tau_t - self._dot(tau_u, b))
+        z = b.copy()
+        z.scale(-z_t)
+        norm = math.sqrt(self._dot(z, z) + z_t**2)
+        z.scale(1.0 / norm)
+        Ft.destroy()
+        b.destroy()
+        return z, z_t / norm
+
+    # -- one step ---------------------------------------------------------------------------
+    def correct(self, u0, t0, tau_u, tau_t, ds):
+        """Predictor (u0, t0) + ds τ, then bordered Newton; returns (ok, iterations, |F|, why)."""
+        p = self.p
+        u = u0.copy()
+        u.axpy(ds, tau_u)
+        t = t0 + ds * tau_t
+        p.set_parameter(t)
+        p.set_state(u)
+        F, Ft = p.solver.b.duplicate(), p.solver.b.duplicate()
+        a, b, trial = F.duplicate(), F.duplicate(), F.duplicate()
+        try:
+            norm = p.residual_norm()
+            norm0, why = norm, ""
+            for it in range(self.s.max_newton + 1):
+                if not np.isfinite(norm):
+                    return False, it, norm, "the predictor left the domain of the energy"
+                if norm <= self.atol or (it > 0 and norm <= self.rtol * norm0):
+                    return True, it, norm, ""
+                if it == self.s.max_newton:
+                    return False, it, norm, f"no convergence in {it} Newton iterations"
+                p.residual(F)
+                self._factor(norm)
+                p.dF_dt(Ft)
+                F.scale(-1.0)
+                p.solve(F, a)
+                p.solve(Ft, b)
+                offset = p.state()
+                offset.axpy(-1.0, u0)
+                N = self._dot(tau_u, offset) + tau_t * (p.t - t0) - ds
+                offset.destroy()
+                dt = (-N - self._dot(tau_u, a)) / (tau_t - self._dot(tau_u, b))
+                a.axpy(-dt, b)  # a is now du
+                base, t_base = p.state(), p.t
+                alpha = 1.0
+                for _ in range(8):  # backtracking on |F| (the hyperplane N is linear: kept)
+                    base.copy(trial)
+                    trial.axpy(alpha, a)
+                    p.set_parameter(t_base + alpha * dt)
+                    p.set_state(trial)
+                    new = p.residual_norm()
+                    if np.isfinite(new) and new <= (1.0 - 1e-4 * alpha) * norm:
+                        break
+                    alpha *= 0.5
+                else:
+                    base.destroy()
+                    return False, it + 1, norm, "the line search found no decrease of |F|"
+                base.destroy()
+                norm = new
+            return False, self.s.max_newton, norm, why
+        except LinearSolveError as err:
+            return False, 0, np.nan, str(err)
+        finally:
+            for v in (F, Ft, a, b, trial, u):
+                v.destroy()
+
+    # -- stability --------------------------------------------------------------------------
+    def hold(self):
+        """Fields held in the stability check: eta at a flat, straight state (it sets no shape)."""
+        if self.hold_eta_when_flat and self.p.fm.has_eta and is_flat_and_straight(self.p.fm):
+            return ("eta",)
+        return ()
+
+    def spectrum(self, count=None, vectors=False):
+        """Lowest eigenvalues of the constrained Hessian here (and the modes, as Vecs)."""
+        count = count or self.s.eigenvalues
+        out = constrained_hessian_modes(self.p.solver, count, vectors=vectors, hold=self.hold())
+        if not vectors:
+            return np.asarray(out[0]), None
+        values, _, modes = out
+        vecs = []
+        for m in np.asarray(modes).T:
+            v = self.p.u.duplicate()
+            v.array[:] = m[:v.getLocalSize()]
+            vecs.append(v)
+        return np.asarray(values), vecs
+
+    def _record(self, branch, t_tan, iterations, ds, kind="regular"):
+        values, _ = self.spectrum()
+        rec = stability_record(values)
+        point = BranchPoint(branch.number, len(branch.points), self.p.t, self.energy(), iterations,
+                            ds, t_tan, rec["negative"], rec["lowest_eigenvalues"], kind,
+                            self.observe())
+        return point
+
+    def _append(self, branch, point, tau):
+        branch.points.append(point)
+        branch.states.append(self.p.state())
+        branch.tangents.append((tau[0].copy(), tau[1]))
+        self.report(f"  branch {branch.number} point {point.index:3d}  t = {point.t:.8g}  "
+                    f"Newton {point.iterations:2d}  ds = {point.ds:.3g}  negative "
+                    f"{point.negative}  E = {point.energy:.8g}"
+                    + ("" if point.kind == "regular" else f"  [{point.kind}]"))
+
+    # -- a branch ---------------------------------------------------------------------------
+    def follow(self, branch, tau_u, tau_t, start_kind="start", iterations=0):
+        """From the current (converged) state, along τ: points until a bound or max_points."""
+        s = self.s
+        step = Stepsize(s.ds, s.ds_min, s.ds_max)
+        tau = self.tangent(tau_u, tau_t)
+        self._append(branch, self._record(branch, tau[1], iterations, 0.0, start_kind), tau)
+        while len(branch.points) < s.max_points:
+            u0, t0 = branch.states[-1], branch.points[-1].t
+            tau0 = branch.tangents[-1]
+            ok, its, res, why = self.correct(u0, t0, tau0[0], tau0[1], step.value)
+            if ok:
+                try:
+                    tau = self.tangent(*tau0)
+                except LinearSolveError as err:
+                    ok, why = False, str(err)
+            if ok and self._dot(tau[0], tau0[0]) + tau[1] * tau0[1] < MIN_TANGENT_COSINE:
+                ok, why = False, "the tangent turned by more than 60 degrees (a jump)"
+            if not ok:
+                self.report(f"  step ds = {step.value:.3g} failed: {why}")
+                if step.cut() is None:
+                    branch.stop_reason = (f"the step fell below ds_min = {s.ds_min:g} "
+                                          f"({why}, |F| = {res:.3e}) at t = {t0:.8g}")
+                    break
+                self.p.set_parameter(t0)
+                self.p.set_state(u0)
+                continue
+            point = self._record(branch, tau[1], its, step.value)
+            self._append(branch, point, tau)
+            self._inspect(branch)
+            if not s.t_min - 1e-12 <= point.t <= s.t_max + 1e-12:
+                branch.stop_reason = f"t = {point.t:.8g} left [{s.t_min:g}, {s.t_max:g}]"
+                break
+            step.grow(its)
+        else:
+            branch.stop_reason = f"max_points = {s.max_points} reached"
+        self.report(f"  branch {branch.number}: {len(branch.points)} points; stopped: "
+                    f"{branch.stop_reason}")
+        return branch
+
+    def _inspect(self, branch):
+        """Classify what happened between the last two points: a fold, a bifurcation."""
+        a, b = branch.points[-2], branch.points[-1]
+        fold = a.tangent_t * b.tangent_t < 0.0
+        if fold:
+            self._add_special(branch, self.locate_fold(branch))
+        elif a.negative != b.negative and self.s.locate:
+            self._add_special(branch, self.locate_bifurcation(branch))
+        # the located special moved the state: put the branch's last point back
+        self.p.set_parameter(b.t)
+        self.p.set_state(branch.states[-1])
+
+    def _add_special(self, branch, special):
+        if special is None:
+            return
+        branch.specials.append(special)
+        self.specials.append(special)
+        self.report(f"  {special.kind} {len(self.specials)} at t = {special.t:.12g} "
+                    f"(± {special.t_error:.1e}), negative eigenvalues {special.negative_before} "
+                    f"-> {special.negative_after}")
+
+    # -- folds ------------------------------------------------------------------------------
+    def locate_fold(self, branch):
+        """The fold between the last two points: where τ_t = 0 along the arc from the first."""
+        i = len(branch.points) - 2
+        a, b = branch.points[i], branch.points[i + 1]
+        u0, (tau_u, tau_t) = branch.states[i], branch.tangents[i]
+
+        def tangent_t(ds):
+            ok, *_ = self.correct(u0, a.t, tau_u, tau_t, ds)
+            if not ok:
+                raise LinearSolveError("the corrector failed inside the fold's bracket")
+            z, z_t = self.tangent(tau_u, tau_t)
+            z.destroy()
+            return z_t
+
+        try:
+            ds = brentq(tangent_t, 0.0, b.ds, xtol=1e-10 * b.ds, rtol=1e-12, maxiter=60,
+                        full_output=False)
+            tangent_t(ds)
+        except (LinearSolveError, ValueError) as err:
+            self.report(f"  fold between points {i} and {i + 1} not located: {err}")
+            return Special("fold", branch.number, (i, i + 1), 0.5 * (a.t + b.t), abs(b.t - a.t),
+                           a.negative, b.negative)
+        sp = Special("fold", branch.number, (i, i + 1), self.p.t, 0.0, a.negative, b.negative,
+                     state=self.p.state())
+        sp.point = self._record(branch, 0.0, 0, ds, "fold")
+        return sp
+
+    # -- bifurcations -----------------------------------------------------------------------
+    def solve_at(self, t, guess):
+        """The equilibrium at load fraction t by Newton (SNES) from `guess`; True if converged."""
+        self.p.set_parameter(t)
+        self.p.set_state(guess)
+        ok, *_ = self.p.solver.solve()
+        return ok
+
+    def locate_bifurcation(self, branch):
+        """The bifurcation between the last two points: the zero, in t, of the eigenvalue whose
+        sign changes (the (n+1)-th lowest if the count n grows, the n-th if it falls)."""
+        i = len(branch.points) - 2
+        a, b = branch.points[i], branch.points[i + 1]
+        k = min(a.negative, b.negative)  # 0-based index of the crossing eigenvalue
+        ua, ub = branch.states[i], branch.states[i + 1]
+
+        def eigenvalue(t):
+            w = (t - a.t) / (b.t - a.t)
+            guess = ua.copy()
+            guess.scale(1.0 - w)
+            guess.axpy(w, ub)
+            ok = self.solve_at(t, guess)
+            guess.destroy()
+            if not ok:
+                raise LinearSolveError(f"no equilibrium found at t = {t:.12g}")
+            return float(self.spectrum(k + 1)[0][k])
+
+        try:
+            xtol = 1e-12 * max(1.0, abs(a.t), abs(b.t))
+            t_star, info = brentq(eigenvalue, a.t, b.t, xtol=xtol, rtol=4 * np.finfo(float).eps,
+                                  maxiter=100, full_output=True)
+            eigenvalue(t_star)
+        except (LinearSolveError, ValueError) as err:
+            self.report(f"  bifurcation between points {i} and {i + 1} not located: {err}")
+            return Special("bifurcation", branch.number, (i, i + 1), 0.5 * (a.t + b.t),
+                           abs(b.t - a.t), a.negative, b.negative)
+        values, modes = self.spectrum(k + 1, vectors=True)
+        sp = Special("bifurcation", branch.number, (i, i + 1), t_star, xtol, a.negative,
+                     b.negative, state=self.p.state(), mode=modes[k])
+        sp.point = self._record(branch, branch.tangents[i][1], info.iterations, 0.0, "bifurcation")
+        for m in modes[:k] + modes[k + 1:]:
+            m.destroy()
+        return sp
+
+    def switch(self, special, sign=1.0):
+        """A new branch from a located bifurcation, along its critical mode (times sign)."""
+        branch = Branch(len(self.branches) + 1, origin=special)
+        self.branches.append(branch)
+        phi = special.mode.copy()
+        phi.scale(sign / math.sqrt(self._dot(phi, phi)))
+        u0, ds = special.state, self.s.ds
+        for _ in range(20):  # the first step off the old branch, cut until it converges
+            ok, its, res, why = self.correct(u0, special.t, phi, 0.0, ds)
+            if ok:
+                break
+            ds *= 0.5
+        if not ok:
+            branch.stop_reason = f"could not leave the bifurcation along its mode: {why}"
+            self.report(f"  branch {branch.number}: {branch.stop_reason}")
+            return branch
+        # the tangent of the new branch is oriented away from the bifurcation point
+        offset = self.p.state()
+        offset.axpy(-1.0, u0)
+        dt = self.p.t - special.t
+        norm = math.sqrt(self._dot(offset, offset) + dt**2)
+        offset.scale(1.0 / norm)
+        self.follow(branch, offset, dt / norm, start_kind="switch", iterations=its)
+        return branch
+
+    # -- the whole run ----------------------------------------------------------------------
+    def run(self):
+        """Follow the main branch from the current state; then the branches asked for."""
+        main = Branch(1)
+        self.branches.append(main)
+        zero = self.p.u.duplicate()
+        zero.set(0.0)
+        self.follow(main, zero, float(self.s.direction))
+        zero.destroy()
+        bifurcations = [sp for sp in self.specials if sp.kind == "bifurcation" and sp.mode is not None]
+        for number in self.s.follow:
+            if number > len(bifurcations):
+                self.report(f"  follow = {number}: only {len(bifurcations)} bifurcation(s) located")
+                continue
+            self.switch(bifurcations[number - 1])
+        return self.branches

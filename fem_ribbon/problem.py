@@ -1,0 +1,134 @@
+"""The discrete problem F(u, t) = 0 along a scene's ramp line, for continuation.
+
+t is the load fraction of the scene's ramps (fem_ribbon.scene.ramp_values), extended to every
+real t: the ramps are a straight line in parameter space, so one scalar t moves a load, an
+end displacement or rotation, the width, a natural curvature or the closure twist, alone or
+together.  The problem gives what a continuation method needs, on dolfinx's PETSc objects
+(so it runs in parallel as it stands):
+
+- F(u, t): the residual of the Lagrangian's stationarity (eq:classicalKirchhoffEquilibrium,
+  the constitutive law eq:constit-final, the eta equation eq:equilibrium-repeat and the
+  kinematic constraints), Dirichlet rows as u − g(t);
+- J(u, t) = ∂F/∂u, optionally with the eta shift of Formulation._eta_shift for Newton;
+- ∂F/∂t, by a central difference in t (F is smooth in t: it enters through Dirichlet values
+  and load constants only; an exact form derivative would need one per kind of parameter);
+- the constrained Hessian's stability (fem_ribbon.stability) at the current state.
+"""
+import numpy as np
+from petsc4py import PETSc
+
+from . import compat
+from .scene import ramp_values
+
+__all__ = ["Problem", "LinearSolveError"]
+
+# central-difference step of dF/dt, in the load fraction: its error is O(h²) F''' ≈ 1e-12,
+# its round-off eps |F| / h ≈ 1e-10 |F| (F is O(1) in the dimensionless units)
+DT_DIFFERENCE = 1e-5
+
+
+class LinearSolveError(RuntimeError):
+    """The factorization of J failed (a singular matrix)."""
+
+
+class Problem:
+    """F(u, t), J(u, t) and ∂F/∂t of a Formulation, on the vectors of its NonlinearSolver."""
+
+    def __init__(self, formulation, solver):
+        self.fm, self.solver = formulation, solver
+        self.scene = formulation.scene  # dimensionless: fem_ribbon.units
+        self.t = 0.0
+        self.A = compat.create_matrix(solver.J_form)
+        self.ksp = PETSc.KSP().create(formulation.comm)
+        # the Newton solve's linear-solver options (-ribbon_ksp_*, -ribbon_pc_*) apply here too
+        self.ksp.setOptionsPrefix(solver.prefix)
+        self.ksp.setOperators(self.A)
+        self.ksp.setFromOptions()
+        self._scratch = [solver.b.duplicate() for _ in range(2)]
+        n = formulation.W.dofmap.index_map.size_global * formulation.W.dofmap.index_map_bs
+        self.size = n
+
+    @property
+    def u(self):
+        """The state vector (the formulation's own PETSc vector)."""
+        return self.fm.u.vector
+
+    def set_parameter(self, t):
+        """Move the ramps to load fraction t (any real): Dirichlet values and load constants."""
+        self.t = float(t)
+        self.fm.set_boundary_values(ramp_values(self.scene, self.t))
+
+    def values(self, t=None):
+        """The ramp values at t (default: the current t), dimensionless."""
+        return ramp_values(self.scene, self.t if t is None else t)
+
+    def residual(self, F, x=None):
+        """F(x, t) into F (x defaults to the state); inf entries where x left the domain."""
+        self.solver._F(None, self.u if x is None else x, F)
+        return F
+
+    def residual_norm(self, x=None):
+        """|F(x, t)|, inf outside the striction domain."""
+        F = self.residual(self._scratch[0], x)
+        return F.norm()
+
+    def dF_dt(self, out, x=None):
+        """∂F/∂t at (x, t) into out, by a central difference in t."""
+        t, h = self.t, DT_DIFFERENCE
+        x = self.u if x is None else x
+        saved = x.copy()
+        self.set_parameter(t + h)
+        self.residual(out, saved)
+        self.set_parameter(t - h)
+        back = self.residual(self._scratch[1], saved)
+        out.axpy(-1.0, back)
+        out.scale(0.5 / h)
+        self.set_parameter(t)
+        saved.copy(self.u)
+        self.fm.u.x.scatter_forward()
+        saved.destroy()
+        return out
+
+    def jacobian(self, shift=0.0):
+        """Assemble J(u, t) (+ shift · the eta mass, Formulation._eta_shift) and factor it."""
+        self.fm.c["solver.eta_shift"].value = shift
+        self.A.zeroEntries()
+        compat.assemble_matrix(self.A, self.solver.J_form, bcs=self.fm.bcs)
+        self.A.assemble()
+        self.fm.c["solver.eta_shift"].value = 0.0
+        self.ksp.setOperators(self.A)
+        try:
+            self.ksp.setUp()
+        except PETSc.Error as err:
+            self.ksp.reset()
+            raise LinearSolveError(f"the factorization of J failed (PETSc error {err.ierr})") from None
+        return self.A
+
+    def solve(self, rhs, out):
+        """out = J⁻¹ rhs with the last factored J."""
+        try:
+            self.ksp.solve(rhs, out)
+        except PETSc.Error as err:
+            self.ksp.reset()
+            raise LinearSolveError(f"the linear solve failed (PETSc error {err.ierr})") from None
+        if self.ksp.getConvergedReason() < 0 or not np.isfinite(out.norm()):
+            self.ksp.reset()
+            raise LinearSolveError(f"the linear solve failed (KSP reason "
+                                   f"{self.ksp.getConvergedReason()})")
+        return out
+
+    def state(self):
+        """A copy of the state vector."""
+        return self.u.copy()
+
+    def set_state(self, x):
+        """Put x into the state (and its ghosts)."""
+        x.copy(self.u)
+        self.fm.u.x.scatter_forward()
+
+    def destroy(self):
+        """Free the PETSc objects this problem made."""
+        for v in self._scratch:
+            v.destroy()
+        self.ksp.destroy()
+        self.A.destroy()
