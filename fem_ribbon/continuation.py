@@ -1,8 +1,10 @@
 """Pseudo-arclength continuation of F(u, t) = 0, with folds and bifurcations located.
 
 A branch is the curve (u(s), t(s)) of equilibria, s its arclength in the metric
-‖(δu, δt)‖² = ‖δu‖²/n + δt² (n the number of dofs: ‖δu‖²/n is the mean square change of a
-dimensionless dof, so the step weighs the state and the parameter alike).  Each step is Keller's:
+‖(δu, δt)‖² = w ‖δu‖² + δt², w = 1 / (n max(1, ‖∂u/∂t‖²/n)) with n the number of dofs and
+∂u/∂t the branch's rate at its first point: ‖δu‖²/n is the mean square change of a
+dimensionless dof, and the second factor makes the first step's ds a step in t however fast
+the state moves with t (a large load moves the force multipliers by its own size).  Each step is Keller's:
 a predictor along the unit tangent τ = (τ_u, τ_t) from the last point (u0, t0), then Newton on
 
     F(u, t) = 0,    N(u, t) = τ_u·(u − u0)/n + τ_t (t − t0) − ds = 0,
@@ -402,6 +404,11 @@ class Continuation:
         self.branches.append(main)
         zero = self.p.u.duplicate()
         zero.set(0.0)
+        self.w = 1.0 / self.p.size
+        tau_u, tau_t = self.tangent(zero, float(self.s.direction))
+        rate = self._dot(tau_u, tau_u) / tau_t**2  # ‖∂u/∂t‖²/n
+        self.w /= max(1.0, rate)
+        tau_u.destroy()
         self.follow(main, zero, float(self.s.direction))
         zero.destroy()
         bifurcations = [sp for sp in self.specials if sp.kind == "bifurcation" and sp.mode is not None]

@@ -1,0 +1,123 @@
+"""Pseudo-arclength continuation (fem_ribbon.continuation): folds passed and located, bifurcations
+located and their branches followed, checked against closed forms and a scipy BVP."""
+import csv
+import json
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from fem_ribbon.scene import SceneError, scene_from_dict
+from fem_ribbon.simulation import run
+from fem_ribbon.stepsize import Stepsize
+
+SERIAL = pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the dense stability check is serial")
+
+
+def _scene(d):
+    d = dict(d)
+    d["output"] = {"xdmf": False, "picture": False,
+                   "observables": ["energy", "midspan_deflection"], **d.get("output", {})}
+    return scene_from_dict(d)
+
+
+def cantilever_column(P_stop, n=16, follow=()):
+    """A straight cantilever (rod, stiff sideways) under a dead compressive end force ramped
+    from 0 to P_stop [N]: Euler's loads P_k = (2k − 1)² π² B1 / (4 L²)."""
+    return _scene({
+        "model": "rod", "ribbon": {"length": 1.0},
+        "rod": {"bending_stiffness": [1.0, 10.0], "twisting_stiffness": 10.0},
+        "end": {"type": "free"},
+        "load": {"ramp": [{"parameter": "end.force", "start": [0, 0, 0], "stop": [-P_stop, 0, 0]}]},
+        "mesh": {"elements": n, "degree": 3},
+        "continuation": {"method": "arclength", "ds": 0.02, "ds_max": 0.1, "max_points": 14,
+                         "follow": list(follow)}})
+
+
+@SERIAL
+def test_cantilever_buckling_loads_and_branches(quiet, tmp_path):
+    """Euler's first two loads located to 1e-8 (relative); the branch followed from the first is
+    stable (the buckled column), the one from the second has one negative eigenvalue (the first
+    mode); both leave the straight state; the branch files and the diagram are written."""
+    Pc = np.pi**2 / 4.0
+    sim = run(cantilever_column(12.0 * Pc, follow=(1, 2)), tmp_path, report=quiet)
+    c = sim.summary["continuation"]
+    bif = [sp for sp in c["specials"] if sp["kind"] == "bifurcation" and sp["branch"] == 1]
+    assert len(bif) >= 2, c["specials"]
+    for sp, k in zip(bif, (1, 9)):  # P / P_c = (2k − 1)²
+        P = -sp["parameter"]
+        assert abs(P / (k * Pc) - 1.0) < 1e-8, (P / Pc, k)
+    assert [sp["negative_after"] - sp["negative_before"] for sp in bif[:2]] == [1, 1]
+    data = json.loads((tmp_path / "branch.json").read_text())
+    by_branch = {}
+    for p in data["points"]:
+        by_branch.setdefault(p["branch"], []).append(p)
+    assert set(by_branch) == {1, 2, 3}
+    assert all(p["negative"] == 0 for p in by_branch[2]), [p["negative"] for p in by_branch[2]]
+    assert all(p["negative"] == 1 for p in by_branch[3][1:]), [p["negative"] for p in by_branch[3]]
+    for b in (2, 3):
+        assert by_branch[b][-1]["midspan_deflection"] > 1e-2
+    with open(tmp_path / "branch.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == len(data["points"]) and {"kind", "stable", "parameter", "t"} <= set(rows[0])
+    assert (tmp_path / "bifurcation_diagram.png").stat().st_size > 10000
+
+
+def turned_arch(n=16, max_points=24):
+    """A clamped–clamped strip (rod, stiff sideways and in twist), shortened by Δ = 0.1 L into
+    an arch, its end clamp turned about e_y: the arch snaps at a fold of the end angle."""
+    return _scene({
+        "model": "rod", "ribbon": {"length": 1.0},
+        "rod": {"bending_stiffness": [1.0, 10.0], "twisting_stiffness": 10.0},
+        "end": {"type": "clamped", "rotation_axis": [0.0, 1.0, 0.0]},
+        "initial": {"perturbation": 0.8, "perturbation_axis": [0.0, 1.0, 0.0],
+                    "perturbation_shape": "sin", "perturbation_mode": 2},
+        "load": {"ramp": [{"parameter": "end.rotation_angle", "start": 0.0, "stop": 1.0},
+                          {"parameter": "end.displacement", "start": [-0.1, 0, 0],
+                           "stop": [-0.1, 0, 0]}]},
+        "mesh": {"elements": n, "degree": 3},
+        "continuation": {"method": "arclength", "ds": 0.05, "ds_max": 0.4,
+                         "max_points": max_points}})
+
+
+@SERIAL
+def test_fold_of_a_turned_arch_against_a_bvp(quiet):
+    """The path goes round the fold; the fold's end angle equals the planar elastica's, from
+    scipy's solve_bvp (fem_ribbon.reference.planar_elastica), and the stability changes there."""
+    from fem_ribbon.reference.planar_elastica import end_rotation_fold
+    sim = run(turned_arch(), None, report=quiet)
+    c = sim.summary["continuation"]
+    folds = [sp for sp in c["specials"] if sp["kind"] == "fold"]
+    assert len(folds) == 1 and folds[0]["located"], c["specials"]
+    fold = folds[0]
+    alpha_bvp, _ = end_rotation_fold(0.1, direction=1.0)
+    # the FE rotation about +e_y turns the tangent from e_x towards −e_z: theta = −alpha
+    assert abs(abs(fold["parameter"]) - abs(alpha_bvp)) < 1e-6, (fold["parameter"], alpha_bvp)
+    assert (fold["negative_before"], fold["negative_after"]) == (0, 1)
+    obs = sim.summary["observables"]
+    t = np.array([o["t"] for o in obs])
+    assert t.max() <= fold["t"] + 1e-12 and t[-1] < t.max() - 0.05  # went round it
+
+
+def test_stepsize_grows_cuts_and_stops():
+    s = Stepsize(0.1, 0.01, 0.4)
+    assert s.grow(2) == pytest.approx(0.15) and s.grow(6) == pytest.approx(0.15)
+    assert s.grow(20) == pytest.approx(0.075)
+    while s.cut() is not None:
+        pass
+    assert s.failed and s.value == 0.01
+    with pytest.raises(ValueError, match="minimum <= initial <= maximum"):
+        Stepsize(1.0, 0.01, 0.4)
+
+
+@pytest.mark.parametrize("table, key", [({"ds": 1.0}, "continuation.ds"),
+                                        ({"t_max": -1.0}, "continuation.t_max"),
+                                        ({"direction": 0}, "continuation.direction"),
+                                        ({"follow": [0]}, "continuation.follow")])
+def test_continuation_keys_are_checked_before_any_solve(table, key):
+    d = {"load": {"ramp": [{"parameter": "end.force", "start": [0, 0, 0], "stop": [1, 0, 0]}]},
+         "end": {"type": "free"}, "continuation": {"method": "arclength", **table}}
+    with pytest.raises(SceneError, match=key.replace(".", r"\.")):
+        scene_from_dict(d)
+    with pytest.raises(SceneError, match="continuation.method"):
+        scene_from_dict({"continuation": {"method": "arclength"}})
