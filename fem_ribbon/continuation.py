@@ -31,7 +31,7 @@ from scipy.optimize import brentq
 
 from .problem import LinearSolveError, Problem
 from .stepsize import Stepsize
-from .stability import EIGENVALUES, constrained_hessian_modes, is_flat_and_straight, stability_record
+from .stability import EIGENVALUES, is_flat_and_straight, stability_record
 
 __all__ = ["BranchPoint", "Branch", "Special", "Continuation", "ContinuationSettings"]
 
@@ -210,17 +210,7 @@ class Continuation:
 
     def spectrum(self, count=None, vectors=False):
         """Lowest eigenvalues of the constrained Hessian here (and the modes, as Vecs)."""
-        count = count or self.s.eigenvalues
-        out = constrained_hessian_modes(self.p.solver, count, vectors=vectors, hold=self.hold())
-        if not vectors:
-            return np.asarray(out[0]), None
-        values, _, modes = out
-        vecs = []
-        for m in np.asarray(modes).T:
-            v = self.p.u.duplicate()
-            v.array[:] = m[:v.getLocalSize()]
-            vecs.append(v)
-        return np.asarray(values), vecs
+        return self.p.constrained_hessian(count or self.s.eigenvalues, vectors, self.hold())
 
     def _record(self, branch, t_tan, iterations, ds, kind="regular"):
         values, _ = self.spectrum()

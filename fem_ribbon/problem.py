@@ -12,7 +12,7 @@ together.  The problem gives what a continuation method needs, on dolfinx's PETS
 - J(u, t) = ∂F/∂u, optionally with the eta shift of Formulation._eta_shift for Newton;
 - ∂F/∂t, by a central difference in t (F is smooth in t: it enters through Dirichlet values
   and load constants only; an exact form derivative would need one per kind of parameter);
-- the constrained Hessian's stability (fem_ribbon.stability) at the current state.
+- the lowest eigenvalues and modes of the constrained Hessian (fem_ribbon.stability).
 """
 import numpy as np
 from petsc4py import PETSc
@@ -116,6 +116,21 @@ class Problem:
             raise LinearSolveError(f"the linear solve failed (KSP reason "
                                    f"{self.ksp.getConvergedReason()})")
         return out
+
+    def constrained_hessian(self, count, vectors=False, hold=()):
+        """The `count` lowest eigenvalues of the Hessian on the constraints' tangent space at
+        the current state (fem_ribbon.stability), with the modes as Vecs if `vectors`."""
+        from .stability import constrained_hessian_modes
+        out = constrained_hessian_modes(self.solver, count, vectors=vectors, hold=hold)
+        if not vectors:
+            return np.asarray(out[0]), None
+        values, _, modes = out
+        vecs = []
+        for m in np.asarray(modes).T:  # local entries (owned, then ghosts) of each mode
+            v = self.u.duplicate()
+            v.array[:] = m[:v.getLocalSize()]
+            vecs.append(v)
+        return np.asarray(values), vecs
 
     def state(self):
         """A copy of the state vector."""

@@ -15,6 +15,7 @@ import dolfinx.fem as fem
 
 from . import compat
 from .scene import SceneError, held_taut, ramp_values
+from .stepsize import Stepsize
 
 __all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
            "snes_reason_name"]
@@ -244,13 +245,18 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
     load = scene.load
     n_steps = load.steps if scene.ramps else 1
     dt_nominal = 1.0 / n_steps
-    dt, t, steps, retries, previous = dt_nominal, 0.0, [], 0, None
+    # a path that stalls below the minimum has failed; without ramps a smaller step changes
+    # nothing.  Adaptive: the increment doubles after easy steps, up to 4 nominal ones; else
+    # it returns to the nominal one after every converged step
+    step = Stepsize(dt_nominal, dt_nominal / 2.0 ** load.max_retries if scene.ramps else dt_nominal,
+                    4 * dt_nominal if load.adaptive else dt_nominal, growth=2.0, cut_factor=0.5,
+                    easy=4 if load.adaptive else 10**9, hard=10**9)
+    t, steps, retries, previous = 0.0, [], 0, None
     broken = None  # what break_symmetry did for the step being solved
     converged = formulation.u.x.array.copy()  # restored if the path stops
-    # a path that stalls below dt_min has failed; without ramps a smaller step changes nothing
-    dt_min = dt_nominal / 2.0 ** load.max_retries if scene.ramps else dt_nominal
     while t < 1.0 - 1e-12:
         next_grid = (np.floor(t / dt_nominal + 1e-9) + 1.0) * dt_nominal
+        dt = step.value
         t_new = min(1.0, t + dt) if load.adaptive else min(1.0, t + dt, next_grid)
         t_new = min([t_new] + [s for s in stops if s > t + 1e-12])
         values = ramp_values(scene, t_new)
@@ -294,11 +300,11 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         if not ok:
             formulation.u.x.array[:] = saved
             retries += 1
-            last = dt / 2.0 < dt_min or retries > load.max_retries
+            last = retries > load.max_retries or step.cut() is None
             report(f"  step at t = {t_new:.4g} failed ({snes_reason_name(reason)}, "
                    f"{its} iterations, residual {res:.3e}"
                    + (", striction line at an edge" if striction else "")
-                   + (")" if last else f"); retry {retries} with dt = {dt / 2:.3g}"))
+                   + (")" if last else f"); retry {retries} with dt = {step.value:.3g}"))
             if last:
                 formulation.u.x.array[:] = converged
                 formulation.set_boundary_values(ramp_values(scene, t))
@@ -319,7 +325,6 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
                     reason=snes_reason_name(reason), step=len(steps) + 1, t=t_new, residual=res)
                 err.steps = steps
                 raise err
-            dt /= 2.0
             continue
         previous = (t, saved) if steps else None  # the start need not be a solution
         if polish is not None and polish():
@@ -335,10 +340,7 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         steps.append(LoadStep(len(steps) + 1, t, recorded, its, float(res), retries, obs))
         report(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"
                + "".join(f"  {k} = {_fmt(v)}" for k, v in list(obs.items())[:3]))
-        if load.adaptive and its <= 4:
-            dt = min(2.0 * dt, 4 * dt_nominal)
-        elif not load.adaptive:
-            dt = min(2.0 * dt, dt_nominal)
+        step.grow(its)
         retries = 0
     return steps
 
