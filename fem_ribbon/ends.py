@@ -5,7 +5,11 @@ about its pin axis), and a held Wunderlich end may hold eta.  Pins are imposed b
 only with pinned ends: point multipliers of the pin conditions, kept at zero away from the
 pinned vertices (dolfinx 0.5 has no global "Real" space).
 
-Closure: q(L) = ±q(0) h with h the half-turns about d3.  Both signs close the frame; they
+A held end may slide along a lab axis (End.slide_axis, a roller): its x is then held
+component by component, the one along the axis left free, where a dead force may act.
+
+Closure: q(L) = ±q(0) h with h the turn by half_turns π + twist about d3 (closure.twist, rods
+only, may be ramped: h turns continuously, the sign is kept).  Both signs close the frame; they
 differ by a 2π turn, which changes Lk by one, so the sign is taken from the start's own
 continuous quaternion (closure_sign).  A start with the other sign, or a sign jump inside it,
 makes the CG quaternion pass through 0 in one element: a hidden 2π turn of the frame, at no
@@ -82,10 +86,15 @@ class Ends:
             S0 = self.position(name)
             if e.type == "free" and not (fm.closed and name == "end"):
                 continue
-            self._add(f"{name}.x", "x", S0)
+            if e.slide_index is None or (fm.closed and name == "end"):
+                self._add(f"{name}.x", "x", S0)
+            else:  # a roller: the component along the slide axis is free
+                for i in range(3):
+                    if i != e.slide_index:
+                        self._add(f"{name}.x{i}", "x", S0, component=i)
             if fm.closed and name == "end":
                 # with the start clamped (the gauge), closure is the end clamped at the start's
-                # pose turned by half_turns * pi about d3: x(L) = x(0), q(L) = ±q(0) h
+                # pose turned by half_turns * pi + twist about d3: x(L) = x(0), q(L) = ±q(0) h
                 self._add("end.q", "q", S0)
                 continue
             if e.type == "clamped":
@@ -109,20 +118,31 @@ class Ends:
         zero = fem.Function(V)
         self.bcs.append(fem.dirichletbc(zero, [parent, collapsed], sub))
 
-    def _add(self, key, field, S0, value=None):
-        sub, V = self.fm.space.sub(field)
+    def _add(self, key, field, S0, value=None, component=None):
+        """A Dirichlet condition on `field` (or on one component of it) at the vertex S0."""
+        space = self.fm.space
+        sub, V = space.sub(field) if component is None else space.component(field, component)
         g = fem.Function(V)
         dofs = compat.locate_dofs_at(sub, V, S0)
-        self.values[key] = (g, field, S0, value)
+        self.values[key] = (g, field, S0, value, component)
         self.bcs.append(fem.dirichletbc(g, dofs, sub))
+
+    def closure_angle(self, params):
+        """half_turns π + twist [rad]: the closure turns the start's frame by this about d3."""
+        twist = params.get("closure.twist", self.fm.scene.closure.twist)
+        return np.pi * self.fm.half_turns + float(np.ravel(twist)[0])
+
+    def start_closure_angle(self):
+        """The closure angle at the start of the load path (a ramped twist at its start)."""
+        from .scene import ramp_values
+        return self.closure_angle(ramp_values(self.fm.scene, 0.0))
 
     def state(self, name, params):
         """Prescribed (position, quaternion) of a supported end under ramp values `params`."""
         fm = self.fm
         if fm.closed and name == "end":
             X0, q0 = self.state("start", params)
-            k = fm.half_turns
-            h = (np.cos(0.5 * np.pi * k),) + tuple(np.sin(0.5 * np.pi * k) * np.asarray(kin.E[2]))
+            h = kin.rotation_quaternion(kin.E[2], self.closure_angle(params), np.cos, np.sin)
             return X0, self.closure_sign * np.asarray(kin.qmul(tuple(q0), h), float)
         e = fm.scene.ends[name]
         S0 = self.position(name)
@@ -136,10 +156,11 @@ class Ends:
     def set_values(self, params):
         """Update Dirichlet values and load constants for ramp values `params`."""
         self.params = dict(params)
-        for key, (g, field, S0, value) in self.values.items():
+        for key, (g, field, S0, value, component) in self.values.items():
             X0, q0 = self.state(key.split(".")[0], params)
             v = {"x": X0, "q": q0}.get(field, params.get(key, value))
             v = np.atleast_1d(np.asarray(v, dtype=float))
+            v = v if component is None else v[component:component + 1]
             g.interpolate(lambda x, v=v: np.tile(v[:, None], (1, x.shape[1])) if len(v) > 1
                           else np.full(x.shape[1], v[0]))
         c = self.fm.c
@@ -148,11 +169,15 @@ class Ends:
                 c[key].value = np.asarray(value, dtype=float).reshape(c[key].value.shape)
 
     def keep_closure_sign(self, frame):
-        """A closed ribbon: take the sign of q(L) = ±q(0) h from the starting frame at S = L."""
+        """A closed ribbon: take the sign of q(L) = ±q(0) h from the starting frame at S = L.
+
+        Taken once, at the closure angle of the start of the path (with a ramped
+        closure.twist, h then turns continuously and keeps that sign)."""
         if not self.fm.closed:
             return
-        self.closure_sign = 1.0
-        _, q_end = self.state("end", self.params)
+        _, q0 = self.state("start", self.params)
+        h = kin.rotation_quaternion(kin.E[2], self.start_closure_angle(), np.cos, np.sin)
+        q_end = np.asarray(kin.qmul(tuple(q0), h), float)
         L = self.fm.length
         self.closure_sign = 1.0 if np.dot(q_end, np.asarray(frame(L), float)) >= 0 else -1.0
         self.set_values(self.params)

@@ -23,6 +23,7 @@ class Sampler:
         self._potential = fem.form(formulation.energy_density * formulation.dx
                                    + formulation.load_potential())
         self._rotation_forms = None  # compiled on first use: most scenes never ask
+        self._twist_form = None
 
     def field(self, name):
         """A standalone copy of one unknown field."""
@@ -64,6 +65,17 @@ class Sampler:
         equilibrium minimises (dead end moments, not conservative, are left out)."""
         return self.fm.comm.allreduce(fem.assemble_scalar(self._potential), op=MPI.SUM) \
             * self.scales.energy
+
+    def total_twist(self):
+        """∫ omega3 dS [rad]: the frame's turns about the centre-line."""
+        if self._twist_form is None:
+            self._twist_form = fem.form(self.fm.f["omega"][2] * self.fm.dx)
+        return self.fm.comm.allreduce(fem.assemble_scalar(self._twist_form), op=MPI.SUM)
+
+    def frame_closes(self):
+        """Whether d1(L) = ±d1(0) by the closure: a closure angle that is a multiple of π."""
+        turns = self.fm.ends.closure_angle(self.fm.ends.params) / np.pi
+        return abs(turns - round(turns)) <= 8.0 * np.finfo(float).eps * max(1.0, abs(turns))
 
     def stiffness(self):
         """D W at the current width (ribbon) or B1 (rod) [N m²]: the energy normalization."""
@@ -141,13 +153,19 @@ def observe(sampler, names, scene, solver=None):
 
 
 def linking(sampler, n):
-    """Twist, writhe and linking number of the centre-line framed by d1 (Călugăreanu–White)."""
+    """Twist, writhe and linking number of the centre-line framed by d1 (Călugăreanu–White).
+
+    A closure angle that is not a multiple of π (closure.twist) leaves d1(L) ≠ ±d1(0): no
+    linking number then, and the twist is (1/2π) ∫ omega3 dS, the turns of the frame."""
     from .topology import twist, writhe
     S = np.linspace(0.0, sampler.length, n)
     v = sampler.at(S, names=("x", "q"))
     x = v["x"].copy()
     x[-1] = x[0]  # closed to solver tolerance; make it exact for the Gauss integral
-    Tw, Wr = twist(v["d1"], x, S), writhe(x, S)
+    Wr = writhe(x, S)
+    if not sampler.frame_closes():
+        return {"twist": sampler.total_twist() / (2.0 * np.pi), "writhe": Wr}
+    Tw = twist(v["d1"], x, S)
     return {"twist": Tw, "writhe": Wr, "linking_number": Tw + Wr}
 
 

@@ -9,8 +9,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from .schema import ROOM, fail, number, ramp_value, scale
-from .scene_tables import NO_ETA_MODELS, RAMPABLE, End, Ramp
+from .schema import ROOM, fail, number, ramp_value, scale, specs_of
+from .scene_tables import NO_ETA_MODELS, RAMPABLE, Closure, End, Ramp
 
 __all__ = ["apply", "held_taut", "CLOSED_END"]
 
@@ -25,15 +25,54 @@ def _ratio(key, values, scale, what):
         fail(key, f"{what} = {r:g} must be at most {ROOM:g}; reduce this value")
 
 
+LAB_AXES = "[1, 0, 0], [0, 1, 0] or [0, 0, 1] (either sign)"
+
+
+def _check_slide(name, e):
+    """A slide axis that is a lab axis (or zero), on a held end."""
+    a = e.slide_axis
+    if not any(a):
+        return
+    nonzero = [c for c in a if c != 0.0]
+    if len(nonzero) != 1 or abs(nonzero[0]) != 1.0:
+        fail(f"{name}.slide_axis", f"must be a lab axis, {LAB_AXES}, or [0, 0, 0] (no "
+                                   f"sliding), got {list(a)!r}")
+    if e.type == "free":
+        fail(f"{name}.slide_axis", f"only a held end slides (a free end moves in every "
+                                   f"direction): set {name}.type to 'pinned' or 'clamped', or "
+                                   "slide_axis to [0, 0, 0]")
+
+
+def _off_slide(e, value):
+    """The components of a vector off the slide axis of end e (all of them if it does not slide)."""
+    return [c for i, c in enumerate(value) if i != e.slide_index]
+
+
+def _check_slide_values(name, e, key, value, where=None):
+    """A force on a held end only along its slide axis; no displacement along that axis."""
+    where = where or f"{name}.{key}"
+    if key == "force" and e.type != "free" and any(_off_slide(e, value)):
+        fail(where, f"a {e.type} end ({name}.type) takes its reaction; a dead force goes on a "
+                    "free end, or along the slide_axis of a held end that slides "
+                    f"({name}.slide_axis = {list(e.slide_axis)!r}), got {list(value)!r}")
+    if key == "displacement" and e.slide_index is not None and value[e.slide_index] != 0.0:
+        fail(where, f"the end slides along {name}.slide_axis = {list(e.slide_axis)!r}, so its "
+                    "position along that axis is free, not prescribed: that component must be "
+                    f"0, got {list(value)!r}")
+
+
 def _check_ends(s):
-    """Loads go on free ends, prescribed motions on held ones; eta's boundary value resolved."""
+    """Loads go on free ends (a force also along a held end's slide axis), prescribed motions
+    on held ones; eta's boundary value resolved."""
     ends = {}
     for name, e in s.ends.items():
         supported = e.type != "free"
-        for key in ("force", "moment"):
-            if supported and any(getattr(e, key)):
-                fail(f"{name}.{key}", f"a {e.type} end ({name}.type) takes its reaction; "
-                                      f"loads go on a free end")
+        _check_slide(name, e)
+        _check_slide_values(name, e, "force", e.force)
+        _check_slide_values(name, e, "displacement", e.displacement)
+        if supported and any(e.moment):
+            fail(f"{name}.moment", f"a {e.type} end ({name}.type) takes its reaction; "
+                                   "moments go on a free end")
         for key, moved in (("displacement", any(e.displacement)),
                            ("rotation_angle", e.rotation_angle != 0.0)):
             if not supported and moved:
@@ -106,10 +145,25 @@ CLOSED_END = End(eta="natural")
 def _check_closure(s, end_given):
     """A closed ribbon: the start clamped, no [end] table (or one that only repeats the end the
     closure implies, CLOSED_END, as a resolved scene writes it); its linking number observed."""
-    if not s.closure.closed:
+    c = s.closure
+    if not c.closed:
+        if c.twist != 0.0:
+            fail("closure.twist", "twists the closure of a closed rod: needs closure.closed = "
+                                  f"true, got closure.closed = false and twist = {c.twist!r}")
         return s
+    if c.twist != 0.0 and s.model != "rod":
+        fail("closure.twist", f"must be 0 for model = {s.model!r}: a ribbon's surface closes "
+             "only after whole half-turns (closure.half_turns); a continuous closure twist "
+             f"is for model = 'rod', got {c.twist!r}")
     if s.start.type != "clamped":
-        fail("start.type", "a closed ribbon needs start.type = 'clamped': it fixes the rigid motion")
+        fail("start.type", "a closed ribbon (closure.closed = true) needs start.type = "
+                           "'clamped': it fixes the rigid motion")
+    for name in ("start", "end"):
+        if any(s.ends[name].slide_axis):
+            fail(f"{name}.slide_axis", "a closed ribbon's ends (closure.closed = true) are "
+                 "joined by the closure, and "
+                 "its clamped start fixes the rigid motion: neither end slides; set it to "
+                 "[0, 0, 0]")
     other = [f"end.{k}" for k in end_given if getattr(s.end, k) != getattr(CLOSED_END, k)]
     if s.end.type != CLOSED_END.type or other:
         fail("end.type", "a closed ribbon's end is set by the closure (closure.closed = true): "
@@ -130,6 +184,14 @@ def _check_supports(s):
     if not s.closure.closed and "pinned" in types and "free" in types:
         # a rod pinned at one end and free at the other can spin about the pin axis
         fail("end.type", "pinned + free leaves a rigid rotation about the pin; clamp one end")
+    axes = [(n, e.slide_index) for n, e in s.ends.items() if e.type != "free"]
+    sliding = [i for _, i in axes if i is not None]
+    if sliding and (len(axes) == 1 or sliding.count(sliding[0]) == 2):
+        # nothing holds the position along that axis: a rigid translation
+        name = [n for n, i in axes if i is not None][-1]
+        fail(f"{name}.slide_axis", "no held end keeps the position along "
+             f"e_{'xyz'[sliding[0]]}: the rigid translation along it is undetermined; hold "
+             "one end there (slide_axis = [0, 0, 0]) or slide the ends along different axes")
     if s.model not in NO_ETA_MODELS:
         return s
     for name, e in s.ends.items():
@@ -152,9 +214,16 @@ def _check_ramps(s):
             fail(f"{key}.parameter", f"must be one of {', '.join(RAMPABLE)}, got {p!r}")
         _check_ramp_target(s, f"{key}.parameter", p)
         values = [ramp_value(f"{key}.{k}", r[k], RAMPABLE[p]) for k in ("start", "stop")]
-        if p == "ribbon.width":
-            for k, v in zip(("start", "stop"), values):
+        section, kind = p.split(".")
+        for k, v in zip(("start", "stop"), values):
+            if p == "ribbon.width":
                 _width(f"{key}.{k}", v[0], s.ribbon)
+            if p == "closure.twist":
+                spec = specs_of(Closure)["twist"]
+                number(f"{key}.{k}", v[0], spec.low, spec.high)
+            if section in ("start", "end") and kind in ("force", "displacement"):
+                # a force ramp on a held end: like its value, along its slide axis only
+                _check_slide_values(section, s.ends[section], kind, v, f"{key}.{k}")
         ramps.append(Ramp(p, *values))
     return replace(s, load=replace(s.load, ramp=tuple(ramps)))
 
@@ -164,6 +233,9 @@ def _check_ramp_target(s, key, p):
     section, kind = p.split(".")
     if section == "end" and s.closure.closed:
         fail(key, f"{p}: a closed ribbon (closure.closed = true) has no end to load or move")
+    if section == "closure" and (s.model != "rod" or not s.closure.closed):
+        fail(key, f"{p} turns the closure of a closed rod (model = 'rod', closure.closed = "
+                  f"true); here model = {s.model!r}, closure.closed = {s.closure.closed}")
     if section in ("ribbon", "rod") and (section == "rod") != (s.model == "rod"):
         fail(key, f"{p} is not a parameter of model = {s.model!r}")
     if s.model == "sadowsky_corrected" and (kind == "eta" or p == "ribbon.natural_curvature"):
@@ -171,8 +243,11 @@ def _check_ramp_target(s, key, p):
     if section not in ("start", "end"):
         return
     e = s.ends[section]
-    if kind in ("force", "moment") and e.type != "free":
+    if kind == "moment" and e.type != "free":
         fail(key, f"{p} needs a free end, '{section}' is {e.type}")
+    if kind == "force" and e.type != "free" and e.slide_index is None:
+        fail(key, f"{p} needs a free end, or a held end that slides ({section}.slide_axis); "
+                  f"'{section}' is {e.type} and does not slide")
     if kind in ("displacement", "rotation_angle") and e.type == "free":
         fail(key, f"{p} needs a clamped or pinned end, '{section}' is free")
     if kind == "eta" and e.eta == "natural":
@@ -271,12 +346,23 @@ def held_taut(s, tol=1e-12):
         return False
     from .scene import ramp_values
     for t in np.linspace(0.0, 1.0, (s.load.steps if s.ramps else 1) + 1)[1:]:
-        values = ramp_values(s, t)
-        disp = {n: np.asarray(values.get(f"{n}.displacement", s.ends[n].displacement)) for n in held}
-        reach = np.linalg.norm(np.array([s.length, 0.0, 0.0]) + disp["end"] - disp["start"])
+        reach = np.linalg.norm(_held_chord(s, ramp_values(s, t)))
         if abs(reach - s.length) <= tol * s.length:
             return True
     return False
+
+
+def _held_chord(s, values):
+    """The shortest chord between two held ends under ramp values `values`: the prescribed
+    end-to-end vector without its components along slide axes (there the position is free,
+    so the ends can come as close as the other components allow)."""
+    disp = {n: np.asarray(values.get(f"{n}.displacement", e.displacement), float)
+            for n, e in s.ends.items()}
+    chord = np.array([s.length, 0.0, 0.0]) + disp["end"] - disp["start"]
+    for e in s.ends.values():
+        if e.slide_index is not None:
+            chord[e.slide_index] = 0.0
+    return chord
 
 
 def _check_reach(s, tol=1e-12):
@@ -294,8 +380,7 @@ def _check_reach(s, tol=1e-12):
     L = s.length
     for t in np.linspace(0.0, 1.0, (s.load.steps if s.ramps else 1) + 1):
         values = ramp_values(s, t)
-        disp = {n: np.asarray(values.get(f"{n}.displacement", s.ends[n].displacement)) for n in held}
-        chord = np.array([L, 0.0, 0.0]) + disp["end"] - disp["start"]
+        chord = _held_chord(s, values)
         reach = float(np.linalg.norm(chord))
         where = f"at load fraction {t:.4g}" if s.ramps else "as given"
         if reach > L * (1.0 + tol):

@@ -71,11 +71,21 @@ class End:
     rotation_angle: float = param(0.0, "prescribed end rotation (clamped)", "rad", ramp=True)
     pin_axis: tuple = param((0.0, 1.0, 0.0), "pinned: the end turns freely about this lab axis",
                             unit_vector=True)
-    force: tuple = param(ZERO, "dead force on a free end", "N", ramp=True)
+    slide_axis: tuple = param(
+        ZERO, "a held end (clamped, pinned) slides along this lab axis: its position along it "
+        "is free (a roller), the other two components follow `displacement`; `[0, 0, 0]`: no "
+        "sliding", shown_range="[0, 0, 0], or ±e_x, ±e_y, ±e_z")
+    force: tuple = param(ZERO, "dead force on a free end, or along the slide_axis of a held end "
+                         "that slides", "N", ramp=True)
     moment: tuple = param(ZERO, "dead moment on a free end", "N m", ramp=True)
     eta: object = param(None, "η boundary value (`\"natural\"`: none)", kind="number",
                         optional=True, also=("natural",), ramp=True,
                         shown_default='0 at held Wunderlich ends, else `"natural"`')
+
+    @property
+    def slide_index(self):
+        """The lab axis (0, 1, 2 for e_x, e_y, e_z) the end slides along, or None."""
+        return next((i for i, c in enumerate(self.slide_axis) if c != 0.0), None)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -130,12 +140,17 @@ class Mesh:
 
 @dataclasses.dataclass(frozen=True)
 class Closure:
-    """A closed centre-line: x(L) = x(0), the frame at L that of 0 turned about d3."""
+    """A closed centre-line: x(L) = x(0), the frame at L that of 0 turned about d3 by
+    half_turns·π + twist."""
     closed: bool = param(False, "close the centre-line (the start must be clamped: it fixes "
                          "the rigid motion; no [end] table, or one that only repeats the free end the "
                          "closure implies); adds the `linking` observable")
     half_turns: int = param(0, "the end frame is the start's turned by this many half-turns "
                             "about d3 (1: a Möbius band)", low=0, high=20)
+    twist: float = param(0.0, "model `rod` only: the end frame is turned by a further angle "
+                         "about d3 (a total closure twist half_turns·π + twist; a ribbon's "
+                         "surface closes only after whole half-turns)", "rad", ramp=True,
+                         low=-20.0 * math.pi, high=20.0 * math.pi, shown_range="[−20π, 20π]")
 
 
 @dataclasses.dataclass(frozen=True)

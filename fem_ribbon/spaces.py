@@ -32,6 +32,15 @@ class MixedSpace:
         """(sub-space of W, collapsed space) of one field."""
         return self.W.sub(self.index[name]), self.collapse(name)[0]
 
+    def component(self, name, i):
+        """(sub-space of W, collapsed space) of component i of a vector field."""
+        key = (name, i)
+        if key not in self._collapsed:
+            sub = self.W.sub(self.index[name]).sub(i)
+            V, dofs = compat.collapse(sub)
+            self._collapsed[key] = V, np.asarray(dofs)
+        return self.W.sub(self.index[name]).sub(i), self._collapsed[key][0]
+
     def collapse(self, name):
         """(collapsed space, indices in W of its dofs) of one field."""
         if name not in self._collapsed:

@@ -50,10 +50,11 @@ def set_reference_state(fm):
     Omega = sum(w * np.asarray(e) for w, e in zip(helix, kin.E))
     rate = np.linalg.norm(Omega)
 
-    # a closed ribbon's start carries its half-turns as a uniform twist about d3: the closure
-    # fixes the frame at L only up to whole turns, and the start's own quaternion picks which
-    # (the closure sign), so an untwisted start would close untwisted (Lk = 0)
-    twist = np.pi * fm.half_turns / L if fm.closed else 0.0
+    # a closed ribbon's start carries its closure angle (half_turns π + closure.twist, at the
+    # start of the path) as a uniform twist about d3: the closure fixes the frame at L only up
+    # to whole turns, and the start's own quaternion picks which (the closure sign), so an
+    # untwisted start would close untwisted (Lk = 0)
+    twist = fm.ends.start_closure_angle() / L if fm.closed else 0.0
 
     def frame(S):
         if init.shape == "helix":  # constant material strains: q = exp(S Omega / 2)

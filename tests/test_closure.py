@@ -101,3 +101,72 @@ def test_closure_scene_errors():
         scene_from_dict({**base, "end": {"type": "free", "force": [1, 0, 0]}})
     with pytest.raises(SceneError, match="'closure.half_turns'"):
         scene_from_dict({**base, "closure": {"closed": True, "half_turns": 1.5}})
+
+
+# -- a continuous closure twist (closure.twist, rods) -------------------------------------------
+
+def twisted_ring_scene(half_turns, twist, n=32, degree=3, ramp_to=None, steps=4):
+    """ring_scene's isotropic rod closed with the frame turned by half_turns π + twist; with
+    ramp_to, closure.twist ramped from `twist` to it."""
+    d = ring_scene("rod", half_turns=half_turns, n=n, degree=degree).as_dict()
+    d["closure"]["twist"] = twist
+    d["output"]["observables"] = ["energy", "linking"]
+    if ramp_to is not None:
+        d["load"].update(steps=steps, ramp=[{"parameter": "closure.twist", "start": twist,
+                                             "stop": ramp_to}])
+    return scene_from_dict(d)
+
+
+def twisted_ring_energy(total):
+    """(B κ² + C τ²) L / 2 with κ = 2π/L, τ = total/L: the circle twisted by `total` [rad]."""
+    return 0.5 * (1.0 * KAPPA**2 + 0.7 * (total / L) ** 2) * L
+
+
+@pytest.mark.parametrize("half_turns, twist", [(2, 0.7), (0, 3.3)])
+def test_ring_with_a_continuous_closure_twist(half_turns, twist, quiet):
+    """Total twist Θ = kπ + twist, not a multiple of π, from the scene's own (helical, open)
+    start: the twisted circle, energy (B κ² + C τ²) L/2, τ = Θ/L, and Tw = Θ/2π; d1 does not
+    close, so there is no linking number."""
+    total = half_turns * np.pi + twist
+    sim = run(twisted_ring_scene(half_turns, twist), None, report=quiet)
+    last = sim.summary["observables"][-1]
+    assert abs(sim.summary["energy"] / twisted_ring_energy(total) - 1.0) < 1e-8
+    assert abs(last["twist"] - total / (2.0 * np.pi)) < 1e-8
+    assert "linking_number" not in last and abs(last["writhe"]) < 1e-6  # a planar circle
+    assert max(closure_error(sim, total / np.pi)) < 1e-12  # the frame turned by Θ: Dirichlet
+    # pointwise, the DG strains carry the O(h^k) discretisation error (the energy is
+    # superconvergent): 3e-6 relative at 32 P3 elements
+    v = sim.sampler.at(np.linspace(0, L, 17))
+    assert np.allclose(v["omega"][:, 2], total / L, rtol=1e-4, atol=0)
+
+
+def test_ramped_closure_twist_follows_the_twisted_circles(quiet):
+    """closure.twist ramped 0 -> 3.3 in 4 steps from the twisted circle (half_turns = 2): each
+    step (and any halved one: the first increment turns the end frame by 0.8 rad in one
+    element) is the twisted circle of its own Θ; the closure sign, fixed at the start, holds."""
+    sim = run(twisted_ring_scene(2, 0.0, ramp_to=3.3), None, report=quiet,
+              initial=twisted_circle(2 * np.pi / L))
+    rows = sim.summary["observables"]
+    assert sim.summary["converged"] and len(rows) >= 4 and rows[-1]["t"] == 1.0
+    for row in rows:
+        total = 2 * np.pi + float(np.ravel(row["closure.twist"])[0])
+        assert abs(row["energy"] / twisted_ring_energy(total) - 1.0) < 1e-8, row
+        assert abs(row["twist"] - total / (2.0 * np.pi)) < 1e-8, row
+    assert max(closure_error(sim, (2 * np.pi + 3.3) / np.pi)) < 1e-12
+
+
+@pytest.mark.parametrize("given, key, phrase", [
+    ({"model": "wunderlich", "closure": {"closed": True, "half_turns": 1, "twist": 0.5}},
+     "closure.twist", "whole half-turns"),
+    ({"model": "rod", "closure": {"twist": 0.5}}, "closure.twist", "closure.closed"),
+    ({"model": "rod", "closure": {"closed": True, "twist": 70.0}}, "closure.twist", "must lie"),
+    ({"model": "sadowsky", "closure": {"closed": True, "half_turns": 1},
+      "load": {"ramp": [{"parameter": "closure.twist", "start": 0.0, "stop": 1.0}]}},
+     r"load.ramp\[0\].parameter", "closed rod"),
+    ({"model": "rod", "closure": {"closed": True},
+      "load": {"ramp": [{"parameter": "closure.twist", "start": 0.0, "stop": 100.0}]}},
+     r"load.ramp\[0\].stop", "must lie"),
+])
+def test_closure_twist_errors(given, key, phrase):
+    with pytest.raises(SceneError, match=rf"'{key}'.*{phrase}"):
+        scene_from_dict(given)

@@ -47,7 +47,20 @@ CLOSED = {
     "load": {"ramp": [{"parameter": "ribbon.width", "start": 0.1, "stop": 0.3}]},
     "output": {"snapshots": [0.2]},
 }
-BASES = {"ribbon": RIBBON, "rod": ROD, "closed": CLOSED}
+# a pinned-pinned strip whose end slides along e_x under a ramped dead force
+SLIDING = {
+    "model": "wunderlich", "ribbon": {"length": 1.0, "width": 0.02},
+    "start": {"type": "pinned"},
+    "end": {"type": "pinned", "slide_axis": [1.0, 0.0, 0.0], "force": [-1.0, 0.0, 0.0]},
+    "load": {"ramp": [{"parameter": "end.force", "start": [-1.0, 0.0, 0.0],
+                       "stop": [-2.0, 0.0, 0.0]}]},
+}
+# a closed rod whose closure twist is ramped
+TWISTED = {
+    "model": "rod", "closure": {"closed": True, "half_turns": 2, "twist": 0.5},
+    "load": {"steps": 2, "ramp": [{"parameter": "closure.twist", "start": 0.5, "stop": 3.0}]},
+}
+BASES = {"ribbon": RIBBON, "rod": ROD, "closed": CLOSED, "sliding": SLIDING, "twisted": TWISTED}
 
 NAN, INF = float("nan"), float("inf")
 BAD_VALUES = [

@@ -124,6 +124,14 @@ SCENES = {
     "scalar_ramp_as_a_one_element_list": _with(RIBBON, load={"ramp": [
         {"parameter": "ribbon.width", "start": [0.1], "stop": [0.2]}]},
         output={"snapshots": [0.15]}),
+    # a roller: the end pinned, sliding along e_x under a dead force along it
+    "pinned_sliding": _with(RIBBON, start={"type": "pinned"},
+                            end={"type": "pinned", "slide_axis": [1.0, 0.0, 0.0],
+                                 "force": [-2.0, 0.0, 0.0], "displacement": [0.0, 0.0, 0.1]},
+                            load={"steps": 2, "ramp": [{"parameter": "end.force",
+                                                        "start": [0, 0, 0], "stop": [-5, 0, 0]}]}),
+    "closed_rod_twisted": {"model": "rod", "closure": {"closed": True, "half_turns": 2,
+                                                       "twist": 0.7}},
     # axes that are not unit vectors: normalized once, and kept so by a second validation
     "axes_to_normalize": _with(RIBBON, start={"pin_axis": [0.0, 1.0, 1.0],
                                               "rotation_axis": [1.0, 1.0, 1.0]},
@@ -153,6 +161,8 @@ def _ramp_scene(parameter):
         d[section]["eta"] = 0.0
     if parameter == "ribbon.width":
         start, stop = 0.1, 0.2
+    if section == "closure":  # closure.twist: a closed rod
+        d.update(model="rod", closure={"closed": True, "half_turns": 2})
     d["load"] = {"steps": 2, "ramp": [{"parameter": parameter, "start": start, "stop": stop}]}
     if n == 1:
         d["output"] = {"snapshots": [stop]}
