@@ -21,6 +21,7 @@ import numpy as np
 import dolfinx.fem as fem
 
 from . import compat, kinematics as kin
+from .scene import ramp_values
 
 __all__ = ["Ends", "reference_quaternion", "reference_centreline", "pin_rows", "START", "END"]
 
@@ -134,7 +135,6 @@ class Ends:
 
     def start_closure_angle(self):
         """The closure angle at the start of the load path (a ramped twist at its start)."""
-        from .scene import ramp_values
         return self.closure_angle(ramp_values(self.fm.scene, 0.0))
 
     def state(self, name, params):

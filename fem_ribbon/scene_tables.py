@@ -149,7 +149,9 @@ class Closure:
                             "about d3 (1: a Möbius band)", low=0, high=20)
     twist: float = param(0.0, "model `rod` only: the end frame is turned by a further angle "
                          "about d3 (a total closure twist half_turns·π + twist; a ribbon's "
-                         "surface closes only after whole half-turns)", "rad", ramp=True,
+                         "surface closes only after whole half-turns); off multiples of π, "
+                         "d1 does not close: `linking` records twist and writhe, no linking "
+                         "number", "rad", ramp=True,
                          low=-20.0 * math.pi, high=20.0 * math.pi, shown_range="[−20π, 20π]")
 
 

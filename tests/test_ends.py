@@ -150,3 +150,26 @@ def test_good_sliding_ends_are_accepted():
     scene_from_dict(dict(PINNED, start={"type": "pinned", "slide_axis": [0.0, 0.0, 1.0]},
                          load={"ramp": [{"parameter": "end.force", "start": [0, 0, 0],
                                          "stop": [-2.0, 0.0, 0.0]}]}))
+
+
+@pytest.mark.parametrize("ratio, negative", [(0.5, 0), (0.99, 0), (1.01, 1), (4.5, 3)])
+def test_straight_rod_column_loses_stability_at_the_euler_load(ratio, negative, quiet):
+    """The straight rod column under P = ratio P_E (its end sliding: force control): the
+    constrained Hessian has one negative eigenvalue per in-plane mode n with n² P_E < P, and
+    one per out-of-plane mode below P (the pins hold the rotation about e_z, so out of plane
+    the column is clamped: first mode at 4 P_E, B2 = B1): none below P_E, one just above, three
+    at 4.5 P_E."""
+    from mpi4py import MPI
+    from fem_ribbon.formulation import Formulation
+    from fem_ribbon.solver import NonlinearSolver
+    from fem_ribbon.stability import constrained_hessian_eigenvalues
+    if MPI.COMM_WORLD.size > 1:
+        pytest.skip("dense check is serial")
+    fm = Formulation(column("rod", ratio * euler_load("rod")), MPI.COMM_WORLD)
+    fm.set_reference_state()
+    solver = NonlinearSolver(fm)
+    ok, *_ = solver.solve()  # Newton alone: the straight equilibrium, stable or not
+    assert ok
+    ev = constrained_hessian_eigenvalues(solver)
+    tol = 1e-6 * np.abs(ev).max()
+    assert int(np.sum(ev < -tol)) == negative and not np.any(np.abs(ev) <= tol), ev
