@@ -68,6 +68,7 @@ class BranchPoint:
     tangent_t: float
     negative: int
     eigenvalues: list
+    near_zero: int = 0  # eigenvalues within round-off of 0: symmetries (e.g. a ring's sliding)
     kind: str = "regular"  # start, regular, fold, bifurcation, switch
     observables: dict = dataclasses.field(default_factory=dict)
 
@@ -216,8 +217,8 @@ class Continuation:
         values, _ = self.spectrum()
         rec = stability_record(values)
         point = BranchPoint(branch.number, len(branch.points), self.p.t, self.energy(), iterations,
-                            ds, t_tan, rec["negative"], rec["lowest_eigenvalues"], kind,
-                            self.observe())
+                            ds, t_tan, rec["negative"], rec["lowest_eigenvalues"],
+                            rec["near_zero"], kind, self.observe())
         return point
 
     def _append(self, branch, point, tau):
@@ -328,11 +329,23 @@ class Continuation:
 
     def locate_bifurcation(self, branch):
         """The bifurcation between the last two points: the zero, in t, of the eigenvalue whose
-        sign changes (the (n+1)-th lowest if the count n grows, the n-th if it falls)."""
+        sign changes (the (n+1)-th lowest if the count n grows, the n-th if it falls).
+
+        Eigenvalues at round-off from 0 at both points are a symmetry's (a ring slides along
+        itself): the z of them closest to 0 are set aside before the crossing one is taken,
+        and the critical mode is the one of the located point closest to the crossing
+        eigenvalue's mode at the far point (where it is well apart from them)."""
         i = len(branch.points) - 2
         a, b = branch.points[i], branch.points[i + 1]
-        k = min(a.negative, b.negative)  # 0-based index of the crossing eigenvalue
+        k = min(a.negative, b.negative)  # index of the crossing eigenvalue, symmetries aside
+        z = min(a.near_zero, b.near_zero)
         ua, ub = branch.states[i], branch.states[i + 1]
+
+        def crossing(vectors=False):
+            values, modes = self.spectrum(k + 1 + z, vectors)
+            keep = np.sort(np.argsort(np.abs(values))[z:]) if z else np.arange(len(values))
+            j = keep[k]
+            return float(values[j]), (modes[j] if vectors else None), modes
 
         def eigenvalue(t):
             w = (t - a.t) / (b.t - a.t)
@@ -343,9 +356,12 @@ class Continuation:
             guess.destroy()
             if not ok:
                 raise LinearSolveError(f"no equilibrium found at t = {t:.12g}")
-            return float(self.spectrum(k + 1)[0][k])
+            return crossing()[0]
 
         try:
+            far = b if b.negative > a.negative else a
+            self.solve_at(far.t, ub if far is b else ua)
+            _, far_mode, _ = crossing(vectors=True)
             xtol = 1e-12 * max(1.0, abs(a.t), abs(b.t))
             t_star, info = brentq(eigenvalue, a.t, b.t, xtol=xtol, rtol=4 * np.finfo(float).eps,
                                   maxiter=100, full_output=True)
@@ -354,12 +370,14 @@ class Continuation:
             self.report(f"  bifurcation between points {i} and {i + 1} not located: {err}")
             return Special("bifurcation", branch.number, (i, i + 1), 0.5 * (a.t + b.t),
                            abs(b.t - a.t), a.negative, b.negative)
-        values, modes = self.spectrum(k + 1, vectors=True)
-        sp = Special("bifurcation", branch.number, (i, i + 1), t_star, xtol, a.negative,
-                     b.negative, state=self.p.state(), mode=modes[k])
-        sp.point = self._record(branch, branch.tangents[i][1], info.iterations, 0.0, "bifurcation")
-        for m in modes[:k] + modes[k + 1:]:
+        _, _, modes = self.spectrum(k + 1 + z, vectors=True)
+        overlaps = [abs(m.dot(far_mode)) / m.norm() for m in modes]
+        mode = modes.pop(int(np.argmax(overlaps)))
+        for m in modes + [far_mode]:
             m.destroy()
+        sp = Special("bifurcation", branch.number, (i, i + 1), t_star, xtol, a.negative,
+                     b.negative, state=self.p.state(), mode=mode)
+        sp.point = self._record(branch, branch.tangents[i][1], info.iterations, 0.0, "bifurcation")
         return sp
 
     def switch(self, special, sign=1.0):
