@@ -31,7 +31,12 @@ CASES = [
     ("wunderlich W/L=0.2", "snap_through_wunderlich.toml", {"ribbon.width": 0.2}),
     ("rod B2/B1=100 C/B1=2", "snap_through_rod.toml", {}),
     ("rod isotropic C/B1=1/1.3", "snap_through_rod.toml",
-     {"rod.bending_stiffness": [1.0, 1.0], "rod.twisting_stiffness": 1.0 / 1.3}),
+     {"rod.bending_stiffness": [1.0, 1.0], "rod.twisting_stiffness": 1.0 / 1.3,
+      # B1 = B2: the straight rod's two lowest modes are degenerate and the symmetry break may
+      # pick any plane; a small tilt of the tangent in the x-z plane (angle 0.01 sin(2 pi S/L)
+      # about e_y, the clamped-clamped mode) selects the arch in the x-z plane, as for the others
+      "initial.perturbation": 0.01, "initial.perturbation_axis": [0.0, 1.0, 0.0],
+      "initial.perturbation_mode": 2, "initial.perturbation_shape": "sin"}),
 ]
 
 
