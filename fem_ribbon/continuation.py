@@ -370,7 +370,7 @@ class Continuation:
             self.report(f"  bifurcation between points {i} and {i + 1} not located: {err}")
             return Special("bifurcation", branch.number, (i, i + 1), 0.5 * (a.t + b.t),
                            abs(b.t - a.t), a.negative, b.negative)
-        _, _, modes = self.spectrum(k + 1 + z, vectors=True)
+        _, modes = self.spectrum(k + 1 + z, vectors=True)
         overlaps = [abs(m.dot(far_mode)) / m.norm() for m in modes]
         mode = modes.pop(int(np.argmax(overlaps)))
         for m in modes + [far_mode]:

@@ -103,7 +103,7 @@ class Formulation:
         self.lagrangian = sum(self.terms.values())
         self.residual = self._residual()
         self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.W))
-        self.newton_jacobian = self.jacobian + self._eta_shift()
+        self.newton_jacobian = self.jacobian + self._eta_shift() + self._multiplier_shift()
         self.ends.build()
 
     # -- spaces -----------------------------------------------------------------------------
@@ -170,6 +170,7 @@ class Formulation:
         self.c["mesh.strain_penalty"] = C(sc.mesh.strain_penalty)
         self.c["relaxation.viscosity"] = C(0.0)  # nu of the proximal term (0: no term)
         self.c["solver.eta_shift"] = C(0.0)  # mu of the Newton matrix's eta shift (_eta_shift)
+        self.c["solver.multiplier_shift"] = C(0.0)  # that of its lam block (_multiplier_shift)
         self.anchor = fem.Function(self.W, name="anchor")  # u_k of the proximal term
         for name, e in sc.ends.items():
             self.c[f"{name}.force"] = C(e.force)
@@ -251,6 +252,24 @@ class Formulation:
         trial = ufl.split(ufl.TrialFunction(self.W))[self.index["eta"]]
         shift = self.c["solver.eta_shift"] * self.stiffness / self.length**2
         return shift * trial * self.v["eta"] * self.dx
+
+    def _multiplier_shift(self):
+        """−mu ∫ lam_trial·lam_test dS: a shift of the block of the constraints' multipliers
+        (lambda_g = M2, lambda_d = M3), for the matrices of continuation only (the residual is
+        untouched; the Newton solve leaves mu at 0).
+
+        A flat strip held against twist at both ends (pinned or clamped) carries any constant
+        twisting moment M3 = lambda_d at no strain: omega3 = eta omega1 vanishes to first order
+        at omega1 = 0, so the ribbon does not twist, and the moment is statically
+        indeterminate, a null vector of J.  The shift (the stabilized-KKT sign, which keeps
+        the inertia) picks the step with the least change of the multiplier in that direction,
+        and disappears where the multipliers are determined.
+        """
+        if not (self.is_ribbon and "lam" in self.index):
+            return 0
+        trial = ufl.split(ufl.TrialFunction(self.W))[self.index["lam"]]
+        shift = self.c["solver.multiplier_shift"] * self.length**2 / self.stiffness
+        return -shift * ufl.dot(trial, self.v["lam"]) * self.dx
 
     def _residual(self):
         F = ufl.derivative(self.lagrangian, self.u, ufl.TestFunction(self.W))

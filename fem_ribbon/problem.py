@@ -9,7 +9,8 @@ together.  The problem gives what a continuation method needs, on dolfinx's PETS
 - F(u, t): the residual of the Lagrangian's stationarity (eq:classicalKirchhoffEquilibrium,
   the constitutive law eq:constit-final, the eta equation eq:equilibrium-repeat and the
   kinematic constraints), Dirichlet rows as u − g(t);
-- J(u, t) = ∂F/∂u, optionally with the eta shift of Formulation._eta_shift for Newton;
+- J(u, t) = ∂F/∂u, optionally shifted along eta and the multipliers for Newton
+  (Formulation._eta_shift, _multiplier_shift: flat states make both blocks singular);
 - ∂F/∂t, by a central difference in t (F is smooth in t: it enters through Dirichlet values
   and load constants only; an exact form derivative would need one per kind of parameter);
 - the lowest eigenvalues and modes of the constrained Hessian (fem_ribbon.stability).
@@ -90,12 +91,15 @@ class Problem:
         return out
 
     def jacobian(self, shift=0.0):
-        """Assemble J(u, t) (+ shift · the eta mass, Formulation._eta_shift) and factor it."""
+        """Assemble J(u, t), shifted by `shift` along eta and the multipliers lam
+        (Formulation._eta_shift, _multiplier_shift), and factor it."""
         self.fm.c["solver.eta_shift"].value = shift
+        self.fm.c["solver.multiplier_shift"].value = shift
         self.A.zeroEntries()
         compat.assemble_matrix(self.A, self.solver.J_form, bcs=self.fm.bcs)
         self.A.assemble()
         self.fm.c["solver.eta_shift"].value = 0.0
+        self.fm.c["solver.multiplier_shift"].value = 0.0
         self.ksp.setOperators(self.A)
         try:
             self.ksp.setUp()
