@@ -20,7 +20,7 @@ from .starts import set_start
 from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path
 from .units import DIMENSIONS, ONE
 from .solver import SYMMETRY_MODES
-from .stability import (DENSE_DOFS, EIGENVALUES, constrained_hessian_eigenvalues, critical_modes,
+from .stability import (EIGENVALUES, constrained_hessian_eigenvalues, critical_modes,
                         is_flat_and_straight, leave_saddles, stability_record)
 
 __all__ = ["Simulation", "run"]
@@ -78,8 +78,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
             writer = XDMFWriter(files["xdmf"], fields)
     names = scene.output.observables
     stops = snapshot_fractions(scene)
-    stability = scene.output.stability and comm.size == 1
-    dense = comm.size == 1 and dofs <= DENSE_DOFS  # where the dense Hessian check can run
+    stability = scene.output.stability
 
     # saddles left at the current state, and its eigenvalues, for the step's observables
     checked = {"saddles_left": [], "eigenvalues": None}
@@ -91,7 +90,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         under any load that keeps the symmetry (an axially compressed strip), stable or not,
         and Newton converges to it from a flat start.
         """
-        if not (stability or (dense and is_flat_and_straight(fm))):
+        if not (stability or is_flat_and_straight(fm)):
             return False
         checked["saddles_left"], checked["eigenvalues"] = leave_saddles(solver, sampler.potential, say)
         return any(d["escaped"] for d in checked["saddles_left"])
@@ -103,14 +102,10 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         critical mode (the modes of one state are computed once for all its retries)."""
         if not is_flat_and_straight(fm):
             return None
-        if not dense:
-            if index == 0:
-                say("fem_ribbon: Newton cannot leave this flat, straight state (a symmetric "
-                    "bifurcation); breaking the symmetry needs the dense Hessian, which runs on "
-                    f"one rank and up to {DENSE_DOFS} dofs: run serially, or give the scene an "
-                    "initial.perturbation")
-            return None
-        if modes["state"] is None or not np.array_equal(modes["state"], fm.u.x.array):
+        # the same answer on every rank: the eigensolve below is collective
+        same = modes["state"] is not None and comm.allreduce(
+            bool(np.array_equal(modes["state"], fm.u.x.array)), op=MPI.LAND)
+        if not same:
             modes["state"] = fm.u.x.array.copy()
             modes["modes"] = critical_modes(solver, SYMMETRY_MODES)
         if index >= len(modes["modes"]):
