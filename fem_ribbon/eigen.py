@@ -138,16 +138,30 @@ class KKTPencil:
         return self._factor(sigma) - self.constraint_count()
 
     def lowest_shift(self):
-        """A shift below every finite eigenvalue: -ZERO_SHIFT |H|, lowered by factors of 10
-        while the inertia says some eigenvalue is below it."""
+        """A shift below every finite eigenvalue, and close below the lowest: -ZERO_SHIFT |H|
+        if nothing is below it; else lowered by factors of 10 until nothing is, then bisected
+        (geometrically) to within 25 % of the lowest eigenvalue.  A shift far below the
+        spectrum would see the lowest eigenvalues bunched (1/(lambda − sigma) alike), and the
+        Krylov iteration would converge slowly."""
         sigma = -ZERO_SHIFT * self.norm
+        if self.below(sigma) == 0:
+            return sigma
         for _ in range(40):  # |lambda| <= |H| in the dof metric: 11 rounds; a metric rescales
-            if self.below(sigma) == 0:
-                return sigma
-            sigma *= 10.0
-        raise RuntimeError(f"no shift above -{-sigma:.3g} is below every eigenvalue")
+            low = sigma * 10.0
+            if self.below(low) == 0:
+                break
+            sigma = low
+        else:
+            raise RuntimeError(f"no shift above {low:.3g} is below every eigenvalue")
+        while low / sigma > 1.25:  # low < lambda_min <= sigma < 0
+            middle = -np.sqrt(low * sigma)
+            if self.below(middle) == 0:
+                low = middle
+            else:
+                sigma = middle
+        return low
 
-    def solve(self, count, vectors=False, sigma=None):
+    def solve(self, count, vectors=False, sigma=None, tol=1e-13, ncv=None):
         """The `count` lowest finite eigenvalues and, with `vectors`, the eigenvectors (Vecs)."""
         from slepc4py import SLEPc
         sigma = self.lowest_shift() if sigma is None else sigma
@@ -158,11 +172,11 @@ class KKTPencil:
         eps.setOperators(self.K, self.M)
         eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)  # K symmetric, M positive semi-definite
         eps.setType(SLEPc.EPS.Type.KRYLOVSCHUR)
-        eps.setDimensions(nev=count, ncv=min(max(2 * count + 10, 24), n_free))
+        eps.setDimensions(nev=count, ncv=min(ncv or max(2 * count + 10, 24), n_free))
         eps.setTarget(sigma)
         eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_REAL)
         eps.setPurify(True)  # M is singular: keeps the eigenvectors out of its null space
-        eps.setTolerances(tol=1e-13, max_it=200)
+        eps.setTolerances(tol=tol, max_it=200)
         st = eps.getST()
         st.setType(SLEPc.ST.Type.SINVERT)
         st.setMatStructure(PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)

@@ -17,9 +17,7 @@ QUICK = ["load.ramp=[]", "load.steps=1", "load.relax=false", "output.xdmf=false"
 
 @pytest.fixture(scope="module")
 def band():
-    serial = MPI.COMM_WORLD.size == 1
-    scene = load_scene(ROOT / "demos" / "mobius" / "mobius.toml",
-                       QUICK + [f"output.stability={'true' if serial else 'false'}"])
+    scene = load_scene(ROOT / "demos" / "mobius" / "mobius.toml", QUICK + ["output.stability=true"])
     return run(scene, None, report=lambda *a: None)
 
 
@@ -68,8 +66,6 @@ def test_two_fold_symmetry(band):
 
 
 def test_relaxed_band_is_a_local_minimum(band):
-    if MPI.COMM_WORLD.size > 1:
-        pytest.skip("dense check is serial")
     st = band.summary["observables"][0]
     assert st["negative"] == 0, st["lowest_eigenvalues"]
     # the descent from the symmetric start ends on the symmetric saddle with the flat point on
@@ -99,3 +95,16 @@ def test_slope_is_collocated_and_the_surface_valid(band):
     inside = fem.Expression(W * fm.f["eta"].dx(0), np.linspace(0, 1, 11)[:, None]).eval(cells)
     assert np.max(np.abs(inside)) < 2.0
     assert band.summary["observables"][0]["max_abs_eta_prime_w"] < 2.0
+
+
+@pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the dense oracle is serial")
+@pytest.mark.parametrize("metric", ["dofs", "shape"])
+def test_sparse_check_is_the_dense_one_on_the_band(band, metric):
+    """The closed band's seam multipliers constrain one another (rho_eta' = 0): both checks see
+    the one seam condition eta(L) = −eta(0), and agree."""
+    from fem_ribbon.eigen import negative_count
+    from fem_ribbon.stability import constrained_hessian_modes, stability_record
+    dense = constrained_hessian_modes(band.solver, 8, metric=metric, method="dense")[0]
+    sparse = constrained_hessian_modes(band.solver, 8, metric=metric)[0]
+    assert np.max(np.abs(dense - sparse)) < 1e-8 * np.max(np.abs(dense)), (dense, sparse)
+    assert negative_count(band.solver) == stability_record(dense)["negative"] == 0
