@@ -185,6 +185,14 @@ class KKTPencil:
         eps.solve()
         found = eps.getConverged()
         if found < count:
+            # a cluster of near-equal eigenvalues (grid modes of omega in the dof metric) can
+            # stall Krylov–Schur at its first subspace size: a larger one, more restarts and a
+            # tolerance still far below the 1e-8 the checks need
+            eps.setDimensions(nev=count, ncv=min(max(4 * count + 40, 64), n_free))
+            eps.setTolerances(tol=max(tol, 1e-11), max_it=2000)
+            eps.solve()
+            found = eps.getConverged()
+        if found < count:
             raise RuntimeError(f"SLEPc converged {found} of the {count} eigenpairs asked "
                                f"(reason {eps.getConvergedReason()})")
         values = np.array([eps.getEigenvalue(i).real for i in range(found)])

@@ -1,5 +1,6 @@
 """Pseudo-arclength continuation (fem_ribbon.continuation): folds passed and located, bifurcations
-located and their branches followed, checked against closed forms and a scipy BVP."""
+located and their branches followed, checked against closed forms and a scipy BVP.  The
+stability check is sparse (fem_ribbon.eigen), so these run on any number of ranks."""
 import csv
 import json
 
@@ -11,7 +12,7 @@ from fem_ribbon.scene import SceneError, scene_from_dict
 from fem_ribbon.simulation import run
 from fem_ribbon.stepsize import Stepsize
 
-SERIAL = pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the dense stability check is serial")
+P_E = np.pi**2 * 1.0 * 0.02  # Euler's load pi² D W / L² of the column below [N]
 
 
 def _scene(d):
@@ -21,42 +22,47 @@ def _scene(d):
     return scene_from_dict(d)
 
 
-def cantilever_column(P_stop, n=16, follow=()):
-    """A straight cantilever (rod, stiff sideways) under a dead compressive end force ramped
-    from 0 to P_stop [N]: Euler's loads P_k = (2k − 1)² π² B1 / (4 L²)."""
+def pinned_column(n=24, follow=(1, 2)):
+    """Euler's column: a flat Wunderlich strip (L = 1, W = 0.02, D = 1) pinned about e_y at both
+    ends, the end sliding along e_x under a dead compressive force ramped from 0 to 4.5 P_E.
+    Its straight state buckles at P_k = k² P_E."""
     return _scene({
-        "model": "rod", "ribbon": {"length": 1.0},
-        "rod": {"bending_stiffness": [1.0, 10.0], "twisting_stiffness": 10.0},
-        "end": {"type": "free"},
-        "load": {"ramp": [{"parameter": "end.force", "start": [0, 0, 0], "stop": [-P_stop, 0, 0]}]},
+        "model": "wunderlich", "ribbon": {"length": 1.0, "width": 0.02, "bending_modulus": 1.0},
+        "start": {"type": "pinned", "pin_axis": [0, 1, 0]},
+        "end": {"type": "pinned", "pin_axis": [0, 1, 0], "slide_axis": [1, 0, 0]},
+        "load": {"ramp": [{"parameter": "end.force", "start": [0, 0, 0],
+                           "stop": [-4.5 * P_E, 0, 0]}]},
         "mesh": {"elements": n, "degree": 3},
-        "continuation": {"method": "arclength", "ds": 0.02, "ds_max": 0.1, "max_points": 14,
+        "continuation": {"method": "arclength", "ds": 0.05, "ds_max": 0.1, "max_points": 18,
                          "follow": list(follow)}})
 
 
-@SERIAL
-def test_cantilever_buckling_loads_and_branches(quiet, tmp_path):
-    """Euler's first two loads located to 1e-8 (relative); the branch followed from the first is
-    stable (the buckled column), the one from the second has one negative eigenvalue (the first
-    mode); both leave the straight state; the branch files and the diagram are written."""
-    Pc = np.pi**2 / 4.0
-    sim = run(cantilever_column(12.0 * Pc, follow=(1, 2)), tmp_path, report=quiet)
+def test_euler_buckling_loads_and_branches(quiet, tmp_path):
+    """Euler's first two loads P/P_E = 1 and 4 located to 1e-8; the branch followed from the
+    first is stable where it starts (the buckled column), the one from the second has one
+    negative eigenvalue (the first mode); both leave the straight state; the branch files and
+    the diagram are written."""
+    sim = run(pinned_column(), tmp_path, report=quiet)
     c = sim.summary["continuation"]
     bif = [sp for sp in c["specials"] if sp["kind"] == "bifurcation" and sp["branch"] == 1]
-    assert len(bif) >= 2, c["specials"]
-    for sp, k in zip(bif, (1, 9)):  # P / P_c = (2k − 1)²
-        P = -sp["parameter"]
-        assert abs(P / (k * Pc) - 1.0) < 1e-8, (P / Pc, k)
-    assert [sp["negative_after"] - sp["negative_before"] for sp in bif[:2]] == [1, 1]
+    assert len(bif) == 2, c["specials"]
+    for sp, k in zip(bif, (1, 2)):
+        ratio = -sp["parameter"] / P_E
+        assert abs(ratio / k**2 - 1.0) < 1e-8, (ratio, k)
+    assert [(sp["negative_before"], sp["negative_after"]) for sp in bif] == [(0, 1), (1, 2)]
+    branches = {b["number"]: b for b in c["branches"]}
+    assert branches[2]["from_bifurcation"] == c["specials"].index(bif[0]) + 1
+    if MPI.COMM_WORLD.rank != 0:
+        return
     data = json.loads((tmp_path / "branch.json").read_text())
     by_branch = {}
     for p in data["points"]:
         by_branch.setdefault(p["branch"], []).append(p)
     assert set(by_branch) == {1, 2, 3}
-    assert all(p["negative"] == 0 for p in by_branch[2]), [p["negative"] for p in by_branch[2]]
-    assert all(p["negative"] == 1 for p in by_branch[3][1:]), [p["negative"] for p in by_branch[3]]
-    for b in (2, 3):
-        assert by_branch[b][-1]["midspan_deflection"] > 1e-2
+    assert all(p["negative"] == 0 for p in by_branch[2][:4]), [p["negative"] for p in by_branch[2]]
+    assert all(p["negative"] == 1 for p in by_branch[3]), [p["negative"] for p in by_branch[3]]
+    for b in (2, 3):  # bent: the straight column has no energy (mode 2 keeps its midspan)
+        assert by_branch[b][-1]["energy"] > 1e-3 * P_E, by_branch[b][-1]["energy"]
     with open(tmp_path / "branch.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == len(data["points"]) and {"kind", "stable", "parameter", "t"} <= set(rows[0])
@@ -80,7 +86,7 @@ def turned_arch(n=16, max_points=24):
                          "max_points": max_points}})
 
 
-@SERIAL
+
 def test_fold_of_a_turned_arch_against_a_bvp(quiet):
     """The path goes round the fold; the fold's end angle equals the planar elastica's, from
     scipy's solve_bvp (fem_ribbon.reference.planar_elastica), and the stability changes there."""
