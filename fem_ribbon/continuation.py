@@ -29,7 +29,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from .problem import LinearSolveError, Problem
+from .problem import NULL_PIVOT, LinearSolveError, Problem
 from .stepsize import Stepsize
 from .stability import EIGENVALUES, is_flat_and_straight, stability_record
 
@@ -37,7 +37,11 @@ __all__ = ["BranchPoint", "Branch", "Special", "Continuation", "ContinuationSett
 
 ETA_SHIFT_MAX = 1.0     # as the Newton solve's (fem_ribbon.solver)
 ETA_SHIFT_FLOOR = 1e-10  # keeps J regular along eta at a flat state (where eta sets no shape)
+# a corrector whose Newton step fell to 1e-12 of the state is converged at a residual up to this
+# many times the absolute tolerance: the floor round-off puts under large internal moments
+ROUND_OFF = 1e3
 MIN_TANGENT_COSINE = 0.5  # a step that turns the tangent by more than 60° is cut: a jump
+LOCATE_NULL_PIVOT = 1e-8  # relative null pivot of the solves that locate a bifurcation
 
 
 @dataclasses.dataclass
@@ -160,11 +164,14 @@ class Continuation:
         try:
             norm = p.residual_norm()
             norm0, why = norm, ""
+            step_size, state_size = np.inf, 1.0
             for it in range(self.s.max_newton + 1):
                 if not np.isfinite(norm):
                     return False, it, norm, "the predictor left the domain of the energy"
                 if norm <= self.atol or (it > 0 and norm <= self.rtol * norm0):
                     return True, it, norm, ""
+                if it > 1 and norm <= ROUND_OFF * self.atol and step_size <= 1e-12 * state_size:
+                    return True, it, norm, ""  # at the residual's round-off floor
                 if it == self.s.max_newton:
                     return False, it, norm, f"no convergence in {it} Newton iterations"
                 p.residual(F)
@@ -191,10 +198,16 @@ class Continuation:
                         break
                     alpha *= 0.5
                 else:
+                    base.copy(trial)
                     base.destroy()
+                    p.set_parameter(t_base)
+                    p.set_state(trial)
+                    if norm <= ROUND_OFF * self.atol:
+                        return True, it, norm, ""  # no step lowers |F|: its round-off floor
                     return False, it + 1, norm, "the line search found no decrease of |F|"
                 base.destroy()
                 norm = new
+                step_size, state_size = alpha * a.norm(), trial.norm()
             return False, self.s.max_newton, norm, why
         except LinearSolveError as err:
             return False, 0, np.nan, str(err)
@@ -321,10 +334,13 @@ class Continuation:
 
     # -- bifurcations -----------------------------------------------------------------------
     def solve_at(self, t, guess):
-        """The equilibrium at load fraction t by Newton (SNES) from `guess`; True if converged."""
-        self.p.set_parameter(t)
-        self.p.set_state(guess)
-        ok, *_ = self.p.solver.solve()
+        """The equilibrium at load fraction t by Newton from `guess` (the corrector with the
+        hyperplane t = const); True if converged."""
+        zero = guess.duplicate()
+        zero.set(0.0)
+        ok, its, res, why = self.correct(guess, t, zero, 1.0, 0.0)
+        zero.destroy()
+        self.last_failure = "" if ok else f"{why} (|F| = {res:.3e} after {its} iterations)"
         return ok
 
     def locate_bifurcation(self, branch):
@@ -355,9 +371,13 @@ class Continuation:
             ok = self.solve_at(t, guess)
             guess.destroy()
             if not ok:
-                raise LinearSolveError(f"no equilibrium found at t = {t:.12g}")
+                raise LinearSolveError(f"no equilibrium found at t = {t:.12g}: {self.last_failure}")
             return crossing()[0]
 
+        # near the crossing J is singular along the critical modes, which the residual of the
+        # branch (a symmetric state) does not excite: Newton drops those components
+        # (Problem._null_pivots) rather than amplify round-off into them
+        self.p.null_pivot = LOCATE_NULL_PIVOT
         try:
             far = b if b.negative > a.negative else a
             self.solve_at(far.t, ub if far is b else ua)
@@ -370,6 +390,8 @@ class Continuation:
             self.report(f"  bifurcation between points {i} and {i + 1} not located: {err}")
             return Special("bifurcation", branch.number, (i, i + 1), 0.5 * (a.t + b.t),
                            abs(b.t - a.t), a.negative, b.negative)
+        finally:
+            self.p.null_pivot = NULL_PIVOT
         _, modes = self.spectrum(k + 1 + z, vectors=True)
         overlaps = [abs(m.dot(far_mode)) / m.norm() for m in modes]
         mode = modes.pop(int(np.argmax(overlaps)))

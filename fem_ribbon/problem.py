@@ -28,6 +28,10 @@ __all__ = ["Problem", "LinearSolveError"]
 DT_DIFFERENCE = 1e-5
 
 
+# relative size of a pivot MUMPS treats as null in the continuation's solves (Problem._null_pivots)
+NULL_PIVOT = 1e-12
+
+
 class LinearSolveError(RuntimeError):
     """The factorization of J failed (a singular matrix)."""
 
@@ -48,6 +52,7 @@ class Problem:
         self._scratch = [solver.b.duplicate() for _ in range(2)]
         n = formulation.W.dofmap.index_map.size_global * formulation.W.dofmap.index_map_bs
         self.size = n
+        self.null_pivot = NULL_PIVOT  # relative; raised while a bifurcation is located
 
     @property
     def u(self):
@@ -101,12 +106,32 @@ class Problem:
         self.fm.c["solver.eta_shift"].value = 0.0
         self.fm.c["solver.multiplier_shift"].value = 0.0
         self.ksp.setOperators(self.A)
+        self._null_pivots()
         try:
             self.ksp.setUp()
         except PETSc.Error as err:
             self.ksp.reset()
             raise LinearSolveError(f"the factorization of J failed (PETSc error {err.ierr})") from None
         return self.A
+
+    def _null_pivots(self):
+        """MUMPS: pivots below null_pivot ‖J‖∞ are null (ICNTL(24)), their components 0.
+
+        A continuous symmetry that the gauge leaves (an isotropic ring slides along itself
+        with a spin) makes J exactly singular along the whole branch; the solves along it
+        would otherwise put a round-off-sized ratio, amplified without bound, into that
+        direction, and the tangent would point along the family of equal equilibria instead
+        of along the branch.  Near a fold J is singular only at the fold itself, far above
+        this threshold, and the bordered system goes round it."""
+        pc = self.ksp.getPC()
+        if self.null_pivot <= 0.0:
+            return
+        if pc.getType() not in ("lu", "cholesky") or pc.getFactorSolverType() != "mumps":
+            return
+        pc.setFactorSetUpSolverType()
+        F = pc.getFactorMatrix()
+        F.setMumpsIcntl(24, 1)
+        F.setMumpsCntl(3, self.null_pivot * self.A.norm(PETSc.NormType.INFINITY))
 
     def solve(self, rhs, out):
         """out = J⁻¹ rhs with the last factored J."""
