@@ -2,7 +2,11 @@
 
 A branch is the curve (u(s), t(s)) of equilibria, s its arclength in the metric
 ‖(δu, δt)‖² = ‖δu‖²/n + δt² (n the number of dofs: ‖δu‖²/n is the mean square change of a
-dimensionless dof, so the step weighs the state and the parameter alike).  Each step is Keller's:
+dimensionless dof, so the step weighs the state and the parameter alike).  With
+metric = "primal" the mean runs over the dofs of the fields that set the shape only
+(stability.PRIMAL_FIELDS): the multipliers (forces, moments) scale with the stiffness, and where
+it changes along the branch (a width ramp: B = D W) they would take almost all of the step.
+Each step is Keller's:
 a predictor along the unit tangent τ = (τ_u, τ_t) from the last point (u0, t0), then Newton on
 
     F(u, t) = 0,    N(u, t) = τ_u·(u − u0)/n + τ_t (t − t0) − ds = 0,
@@ -29,7 +33,8 @@ from scipy.optimize import brentq
 
 from .problem import LinearSolveError, Problem
 from .stepsize import Stepsize
-from .stability import EIGENVALUES, constrained_hessian_modes, is_flat_and_straight, stability_record
+from .stability import (EIGENVALUES, PRIMAL_FIELDS, constrained_hessian_modes,
+                        is_flat_and_straight, stability_record)
 
 __all__ = ["BranchPoint", "Branch", "Special", "Continuation", "ContinuationSettings"]
 
@@ -52,6 +57,7 @@ class ContinuationSettings:
     locate: bool = True
     follow: tuple = ()  # indices (1, 2, ...) of located bifurcations whose branches are followed
     eigenvalues: int = EIGENVALUES
+    metric: str = "dofs"  # the arclength's mean square over "dofs" (all) or "primal" fields
 
 
 @dataclasses.dataclass
@@ -114,15 +120,35 @@ class Continuation:
         self.energy = energy or (lambda: 0.0)
         self.report = report
         self.hold_eta_when_flat = hold_eta_when_flat
-        self.w = 1.0 / problem.size
+        self.w, self.weight = 1.0 / problem.size, None
+        if settings.metric == "primal":
+            self.weight = self._primal_weight()
+        elif settings.metric != "dofs":
+            raise ValueError(f"continuation metric must be 'dofs' or 'primal', got "
+                             f"{settings.metric!r}")
         rtol, atol, _, _ = problem.solver.snes.getTolerances()
         self.atol, self.rtol = atol, rtol
         self.branches = []
         self.specials = []
 
     # -- linear algebra ---------------------------------------------------------------------
+    def _primal_weight(self):
+        """1/(number of primal dofs) on the primal dofs, 0 on the others, as a Vec."""
+        fm, weight = self.p.fm, self.p.u.duplicate()
+        weight.set(0.0)
+        owned = weight.getLocalSize()
+        dofs = fm.space.dofs(*PRIMAL_FIELDS)
+        dofs = dofs[dofs < owned]
+        count = fm.comm.allreduce(len(dofs))
+        weight.array[dofs] = 1.0 / count
+        self._weighted = weight.duplicate()
+        return weight
+
     def _dot(self, a, b):
-        return self.w * a.dot(b)
+        if self.weight is None:
+            return self.w * a.dot(b)
+        self._weighted.pointwiseMult(self.weight, a)
+        return self._weighted.dot(b)
 
     def _factor(self, norm):
         shift = min(norm, ETA_SHIFT_MAX) if np.isfinite(norm) else ETA_SHIFT_MAX
