@@ -1,10 +1,13 @@
 """Pseudo-arclength continuation of F(u, t) = 0, with folds and bifurcations located.
 
 A branch is the curve (u(s), t(s)) of equilibria, s its arclength in the metric
-‖(δu, δt)‖² = w ‖δu‖² + δt², w = 1 / (n max(1, ‖∂u/∂t‖²/n)) with n the number of dofs and
-∂u/∂t the branch's rate at its first point: ‖δu‖²/n is the mean square change of a
-dimensionless dof, and the second factor makes the first step's ds a step in t however fast
-the state moves with t (a large load moves the force multipliers by its own size).  Each step is Keller's:
+‖(δu, δt)‖² = w ‖δu‖²_P + δt², with ‖δu‖²_P the mean square change of the dofs of the
+fields that set the shape (stability.PRIMAL_FIELDS: x, q, omega, eta, s; metric = "primal") or
+of all dofs (metric = "dofs"), and w = 1 / max(1, ‖∂u/∂t‖²_P) from the branch's rate at its first
+point.  The multipliers (forces, moments) are left out by default: they scale with the stiffness,
+and where it changes along the branch (a width ramp: B = D W) they would take almost all of the
+step; w makes the first step's ds a step in t however fast the shape moves with t.
+Each step is Keller's:
 a predictor along the unit tangent τ = (τ_u, τ_t) from the last point (u0, t0), then Newton on
 
     F(u, t) = 0,    N(u, t) = τ_u·(u − u0)/n + τ_t (t − t0) − ds = 0,
@@ -31,7 +34,7 @@ from scipy.optimize import brentq
 
 from .problem import NULL_PIVOT, LinearSolveError, Problem
 from .stepsize import Stepsize
-from .stability import EIGENVALUES, is_flat_and_straight, stability_record
+from .stability import EIGENVALUES, PRIMAL_FIELDS, is_flat_and_straight, stability_record
 
 __all__ = ["BranchPoint", "Branch", "Special", "Continuation", "ContinuationSettings"]
 
@@ -58,6 +61,7 @@ class ContinuationSettings:
     locate: bool = True
     follow: tuple = ()  # indices (1, 2, ...) of located bifurcations whose branches are followed
     eigenvalues: int = EIGENVALUES
+    metric: str = "primal"  # the arclength's mean square over "primal" (shape) fields or "dofs"
 
 
 @dataclasses.dataclass
@@ -121,15 +125,37 @@ class Continuation:
         self.energy = energy or (lambda: 0.0)
         self.report = report
         self.hold_eta_when_flat = hold_eta_when_flat
-        self.w = 1.0 / problem.size
+        self.w, self.weight = 1.0 / problem.size, None  # the scale (set in run) and the dofs
+        if settings.metric == "primal":
+            self.weight = self._primal_weight()
+        elif settings.metric != "dofs":
+            raise ValueError(f"continuation metric must be 'dofs' or 'primal', got "
+                             f"{settings.metric!r}")
+        if self.weight is not None:
+            self.w = 1.0
         rtol, atol, _, _ = problem.solver.snes.getTolerances()
         self.atol, self.rtol = atol, rtol
         self.branches = []
         self.specials = []
 
     # -- linear algebra ---------------------------------------------------------------------
+    def _primal_weight(self):
+        """1/(number of primal dofs) on the primal dofs, 0 on the others, as a Vec."""
+        fm, weight = self.p.fm, self.p.u.duplicate()
+        weight.set(0.0)
+        owned = weight.getLocalSize()
+        dofs = fm.space.dofs(*PRIMAL_FIELDS)
+        dofs = dofs[dofs < owned]
+        count = fm.comm.allreduce(len(dofs))
+        weight.array[dofs] = 1.0 / count
+        self._weighted = weight.duplicate()
+        return weight
+
     def _dot(self, a, b):
-        return self.w * a.dot(b)
+        if self.weight is None:
+            return self.w * a.dot(b)
+        self._weighted.pointwiseMult(self.weight, a)
+        return self.w * self._weighted.dot(b)
 
     def _factor(self, norm):
         shift = min(norm, ETA_SHIFT_MAX) if np.isfinite(norm) else ETA_SHIFT_MAX
@@ -434,7 +460,7 @@ class Continuation:
         self.branches.append(main)
         zero = self.p.u.duplicate()
         zero.set(0.0)
-        self.w = 1.0 / self.p.size
+        self.w = 1.0 if self.weight is not None else 1.0 / self.p.size
         tau_u, tau_t = self.tangent(zero, float(self.s.direction))
         rate = self._dot(tau_u, tau_u) / tau_t**2  # ‖∂u/∂t‖²/n
         self.w /= max(1.0, rate)
