@@ -1,4 +1,10 @@
-"""One run: validated scene -> formulation -> load path -> summary, XDMF and picture."""
+"""One run: validated scene -> formulation -> load path or branches -> summary, XDMF, picture.
+
+`run` is four stages on one `Run` (the live objects): `prepare` (formulation, start, solver,
+writers), `relax_start` (initial.relax), `follow_path` (the load path, or arclength
+continuation) and `write_outputs`.  What the load path does at each step (observables,
+stability, saddles, symmetry breaking, relaxation) is fem_ribbon.path_actions.SceneActions.
+"""
 import dataclasses
 import time
 from pathlib import Path
@@ -19,11 +25,10 @@ from .scene import ramp_values, snapshot_fractions
 from .starts import set_start
 from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path, snes_reason_name
 from .units import DIMENSIONS, ONE
-from .solver import SYMMETRY_MODES
-from .stability import (EIGENVALUES, constrained_hessian_eigenvalues, critical_modes,
-                        is_flat_and_straight, leave_saddles, stability_record)
+from .path_actions import SceneActions
 
-__all__ = ["Simulation", "run"]
+__all__ = ["Simulation", "Run", "run", "prepare", "relax_start", "follow_path", "write_outputs",
+           "follow_branches", "point_observables", "ramp_parameter"]
 
 
 @dataclasses.dataclass
@@ -42,6 +47,24 @@ def _say(comm, report):
     return (lambda *a: report(*a)) if comm.rank == 0 else (lambda *a: None)
 
 
+@dataclasses.dataclass
+class Run:
+    """The live objects of one run, made once from the validated scene and handed to its
+    stages (relax the start, follow the path, write the outputs)."""
+    scene: object      # the user's scene
+    fm: Formulation    # on the dimensionless twin (fem_ribbon.units)
+    solver: NonlinearSolver
+    sampler: Sampler
+    fields: OutputFields
+    out: object        # Path or None
+    writer: object     # the XDMF series, or None
+    files: dict
+    stops: list        # load fractions of the snapshots
+    jit: float
+    dofs: int
+    t_start: float
+
+
 def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, initial=None):
     """Solve a scene along its load path and write the results into `out` (if given).
 
@@ -51,12 +74,23 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     """
     compat.quiet_jit_logs()
     say = _say(comm, report)
+    r, start_info = prepare(scene, out, comm, petsc_options, initial, say)
+    actions = SceneActions(r, say)
+    first, failure = relax_start(r, actions, start_info, say)
+    steps, continued = [], None
+    if failure is None:
+        steps, continued, failure = follow_path(r, actions, say)
+    if first is not None:
+        steps = [first] + list(steps)
+    return write_outputs(r, steps, failure, start_info, continued, say)
+
+
+def prepare(scene, out, comm, petsc_options, initial, say):
+    """The formulation, its start, the solver and the output writers: (Run, start_info)."""
     t_start = time.perf_counter()
     fm = Formulation(scene, comm)
-    solve_scene = fm.scene  # dimensionless (fem_ribbon.units): the load path runs on it
     start_info = (initial or set_start)(fm) or {}
-    solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options,
-                             petsc_options)
+    solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options, petsc_options)
     t_jit = time.perf_counter()
     sampler = Sampler(fm)  # these compile the energy form and the output expressions
     fields = OutputFields(fm)
@@ -66,143 +100,76 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         f"{fm.degree}, {dofs} dofs, {len(scene.ramps)} ramped parameter(s) in "
         f"{scene.load.steps} step(s), {comm.size} MPI rank(s); forms compiled in "
         f"{jit:.2f} s")
-    files = {}
+    files, writer = {}, None
     out = Path(out) if out else None
-    writer = None
     if out:
         if comm.rank == 0:
             out.mkdir(parents=True, exist_ok=True)
         comm.barrier()
-        if scene.output.xdmf:
+        if scene.output.xdmf and scene.continuation.method != "arclength":
             files["xdmf"] = str(out / "ribbon.xdmf")
             writer = XDMFWriter(files["xdmf"], fields)
-    names = scene.output.observables
-    stops = snapshot_fractions(scene)
-    stability = scene.output.stability
+    return Run(scene, fm, solver, sampler, fields, out, writer, files,
+               snapshot_fractions(scene), jit, dofs, t_start), start_info
 
-    # saddles left at the current state, and its eigenvalues, for the step's observables
-    checked = {"saddles_left": [], "eigenvalues": None}
 
-    def polish():
-        """Leave a saddle along its unstable mode: every band reported is a local minimum.
+def relax_start(r, actions, start_info, say):
+    """With initial.relax, relax the start to an equilibrium of t = 0 and record it as step 0:
+    (the LoadStep or None, the SolveFailure or None)."""
+    if not r.scene.initial.relax:
+        return None, None
+    fm = r.fm
+    values = ramp_values(fm.scene, 0.0)
+    fm.set_boundary_values(values)
+    relaxation = relax(fm, r.solver, r.sampler.potential, report=say)
+    start_info["relaxation"] = dataclasses.asdict(relaxation)
+    if not relaxation.converged:
+        failure = SolveFailure("the relaxation of the start did not reach an equilibrium: "
+                               + relaxation.message, step=0)
+        failure.steps = []
+        return None, failure
+    if actions.stability:  # its eigenvalues serve step 0's record; what it did goes in start_info
+        actions.polish()
+        start_info["saddles_left"], actions.saddles_left = actions.saddles_left, []
+    history = r.solver.history
+    return LoadStep(0, 0.0, _user_values(fm, values), 0,
+                    float(history[-1][1]) if history else 0.0, 0,
+                    actions.observe(values, 0.0)), None
 
-        Without output.stability only a flat, straight state is checked: it is an equilibrium
-        under any load that keeps the symmetry (an axially compressed strip), stable or not,
-        and Newton converges to it from a flat start.
-        """
-        if not (stability or is_flat_and_straight(fm)):
-            return False
-        checked["saddles_left"], checked["eigenvalues"] = leave_saddles(solver, sampler.potential, say)
-        return any(d["escaped"] for d in checked["saddles_left"])
 
-    modes = {"state": None, "modes": None}  # the symmetric state's modes, computed once
+def follow_path(r, actions, say):
+    """The load path (natural-parameter steps) or the arclength branches, from the current
+    state: (steps, the continuation's record or None, the SolveFailure or None)."""
+    try:
+        if r.scene.continuation.method == "arclength":
+            steps, continued = follow_branches(r.fm, r.solver, r.sampler, r.fields, r.scene,
+                                               r.out, say)
+            return steps, continued, None
+        return run_load_path(r.fm, r.solver, r.fm.scene, actions, say, stops=r.stops), None, None
+    except SolveFailure as err:
+        say(f"fem_ribbon: FAILED: {err}")
+        return err.steps, None, err
 
-    def break_symmetry(index):
-        """From a flat, straight state that Newton cannot leave, step along its index-th
-        critical mode (the modes of one state are computed once for all its retries)."""
-        if not is_flat_and_straight(fm):
-            return None
-        # the same answer on every rank: the eigensolve below is collective
-        same = modes["state"] is not None and comm.allreduce(
-            bool(np.array_equal(modes["state"], fm.u.x.array)), op=MPI.LAND)
-        if not same:
-            modes["state"] = fm.u.x.array.copy()
-            modes["modes"] = critical_modes(solver, SYMMETRY_MODES)
-        if index >= len(modes["modes"]):
-            return None
-        value, shares, mode = modes["modes"][index]
-        fm.u.x.array[:] += mode
-        fm.u.x.scatter_forward()
-        return {"mode": index + 1, "eigenvalue": value,
-                "mode_shares": {k: v for k, v in shares.items() if v > 1e-3}}
 
-    def on_step(values, t):
-        obs = point_observables(fm, solver, sampler, names, scene)
-        if checked["saddles_left"]:
-            obs["saddles_left"] = checked["saddles_left"]
-        if stability:
-            ev = checked["eigenvalues"]
-            obs.update(stability_record(ev if ev is not None
-                                        else constrained_hessian_eigenvalues(solver, EIGENVALUES)))
-        checked.update(saddles_left=[], eigenvalues=None)
-        if writer:
-            writer.write(len(on_step.done) + 1.0)
-        on_step.done.append(1)
-        if out and any(abs(t - s) < 1e-9 for s in stops):
-            obs["snapshot"] = _snapshot(scene, fm, sampler, fields, values, out, say)
-        return obs
-    on_step.done = []
-
-    failure, steps, relaxation, first, continued = None, [], None, None, None
-    if scene.initial.relax:
-        fm.set_boundary_values(ramp_values(solve_scene, 0.0))  # relax the start of the path
-        relaxation = relax(fm, solver, sampler.potential, report=say)
-        start_info["relaxation"] = dataclasses.asdict(relaxation)
-        if not relaxation.converged:
-            failure = SolveFailure("the relaxation of the start did not reach an equilibrium: "
-                                   + relaxation.message, step=0)
-            failure.steps = []
-        else:  # the relaxed start is an equilibrium of the scene at t = 0: keep it
-            if stability:
-                polish()  # its eigenvalues serve step 0's record; what it did goes in start_info
-                start_info["saddles_left"], checked["saddles_left"] = checked["saddles_left"], []
-            values = ramp_values(solve_scene, 0.0)
-            first = LoadStep(0, 0.0, _user_values(fm, values),
-                             0, float(solver.history[-1][1]) if solver.history else 0.0, 0,
-                             on_step(values, 0.0))
-    if failure is None:
-        recover = None
-        if scene.load.relax:
-            recover = lambda: relax(fm, solver, sampler.potential, nu_start=1e2,
-                                    report=lambda *a: None).converged
-        try:
-            if scene.continuation.method == "arclength":
-                steps, continued = follow_branches(fm, solver, sampler, fields, scene, out, say)
-            else:
-                steps = run_load_path(fm, solver, solve_scene, on_step, say, stops=stops,
-                                      recover=recover, polish=polish,
-                                      break_symmetry=break_symmetry,
-                                      to_user=lambda v: _user_values(fm, v))
-        except SolveFailure as err:
-            failure, steps = err, err.steps
-            say(f"fem_ribbon: FAILED: {err}")
-    if first is not None:
-        steps = [first] + list(steps)
-    if writer:
-        writer.close()
-    summary = _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start)
+def write_outputs(r, steps, failure, start_info, continued, say):
+    """summary.json, the table, plots and picture of what converged; raises `failure` after."""
+    scene, fm, files = r.scene, r.fm, r.files
+    if r.writer:
+        r.writer.close()
+    summary = _summary(scene, fm, r.solver, r.sampler, steps, failure, r.jit, r.dofs, r.t_start)
     if start_info:
         summary["start"] = start_info
     if continued:
         summary["continuation"] = continued
         files.update(continued["files"])
-    if stability and steps:
-        summary["stability"] = {k: steps[-1].observables[k] for k in _STABILITY_KEYS}
-        say(f"fem_ribbon: constrained Hessian: {summary['stability']['negative']} negative, "
-            f"{summary['stability']['near_zero']} near-zero of the lowest "
-            f"{len(summary['stability']['lowest_eigenvalues'])} eigenvalues")
-    sim = Simulation(summary, fm, solver, sampler, fields, steps, files)
-    if out:
-        fields.update()
-        if scene.output.picture and steps:
-            try:
-                picture(sim, out / "ribbon.png")
-                files["picture"] = str(out / "ribbon.png")
-            except (RuntimeError, ValueError) as err:  # a picture never costs the results
-                summary["picture_error"] = str(err)
-                say(f"fem_ribbon: no picture: {err}")
-        if comm.rank == 0 and steps:
-            files["table"] = str(out / "table.csv")
-            write_table(files["table"], summary["observables"])
-            plots = scene.output.plots
-            if plots:
-                files["plots"], errors = plot_observables(out, summary["observables"], plots)
-                if errors:
-                    summary["plot_errors"] = errors
-        files["summary"] = str(out / "summary.json")
-        summary["files"] = files
-        if comm.rank == 0:
-            sim.summary = write_summary(files["summary"], summary)
+    if scene.output.stability and steps and "negative" in steps[-1].observables:
+        summary["stability"] = {k: steps[-1].observables[k] for k in _STABILITY_KEYS
+                                if k in steps[-1].observables}
+        say(f"fem_ribbon: constrained Hessian: {summary['stability']['negative']} negative of "
+            f"the lowest {len(summary['stability']['lowest_eigenvalues'])} eigenvalues")
+    sim = Simulation(summary, fm, r.solver, r.sampler, r.fields, steps, files)
+    if r.out:
+        _write_files(r, sim, summary, steps, say)
     if steps:
         say(f"fem_ribbon: {'converged' if summary['converged'] else 'NOT converged'}; energy E = "
             f"{summary['energy']:.10g}, 2E/(stiffness) = {summary['energy_normalized']:.10g}, "
@@ -216,6 +183,31 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         failure.simulation = sim
         raise failure
     return sim
+
+
+def _write_files(r, sim, summary, steps, say):
+    """The picture, table.csv, plots and summary.json into r.out."""
+    out, files, scene = r.out, r.files, r.scene
+    r.fields.update()
+    if scene.output.picture and steps:
+        try:
+            picture(sim, out / "ribbon.png")
+            files["picture"] = str(out / "ribbon.png")
+        except (RuntimeError, ValueError) as err:  # a picture never costs the results
+            summary["picture_error"] = str(err)
+            say(f"fem_ribbon: no picture: {err}")
+    if r.fm.comm.rank == 0 and steps:
+        files["table"] = str(out / "table.csv")
+        write_table(files["table"], summary["observables"])
+        if scene.output.plots:
+            files["plots"], errors = plot_observables(out, summary["observables"],
+                                                      scene.output.plots)
+            if errors:
+                summary["plot_errors"] = errors
+    files["summary"] = str(out / "summary.json")
+    summary["files"] = files
+    if r.fm.comm.rank == 0:
+        sim.summary = write_summary(files["summary"], summary)
 
 
 _STABILITY_KEYS = ("lowest_eigenvalues", "negative", "near_zero")

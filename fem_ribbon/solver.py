@@ -222,26 +222,26 @@ class LoadStep:
     observables: dict
 
 
-def run_load_path(formulation, solver, scene, observe=None, report=print, stops=(), recover=None,
-                  polish=None, to_user=None, break_symmetry=None):
+def run_load_path(formulation, solver, scene, actions=None, report=print, stops=()):
     """Step the ramped parameters from start to stop; returns the list of LoadStep.
 
-    The path lands exactly on every load fraction in `stops` (for snapshots); `observe` is
-    called as observe(values, t) after each converged step.  `recover()`, if given, is tried
-    from the predicted state when Newton fails (e.g. a relaxation); True accepts the step.
-    `polish()`, if given, may move a converged state to another equilibrium of the same load
-    (e.g. off a saddle) and returns True if it did; the next step then starts without the
-    secant predictor, which would extrapolate that jump.  `to_user(values)`, if given, maps the
-    ramp values into the units a LoadStep records (the scene is the formulation's own).
-    `break_symmetry(index)`, if given, is tried when Newton's matrix is singular at the state
-    a step starts from: it moves the state along its index-th critical mode and returns what it
-    did (recorded in the step's observables as `symmetry_broken`), or None; the same increment
-    is then solved again from there, for index = 0, 1, ... up to SYMMETRY_MODES.
+    The path lands exactly on every load fraction in `stops` (for snapshots).  `actions`
+    (fem_ribbon.path_actions.PathActions; default: do nothing) is asked, at each step, to
+    observe the converged state, to recover a step Newton failed (e.g. by relaxation, from the
+    predicted state: True accepts it), to polish a converged state (move it to another
+    equilibrium of the same load, e.g. off a saddle: the next step then starts without the
+    secant predictor, which would extrapolate that jump), to map the ramp values into the
+    units a LoadStep records, and, when Newton's matrix is singular at the state a step
+    starts from, to break its symmetry along its index-th critical mode (recorded in the
+    step's observables as `symmetry_broken`); the same increment is then solved again from
+    there, for index = 0, 1, ... up to SYMMETRY_MODES.  The increment is a Stepsize.
 
     A failed increment is halved (up to load.max_retries times); then SolveFailure is raised
     with the converged steps attached as `.steps`, and the formulation holds the last
     converged state, so nothing computed is lost.
     """
+    from .path_actions import PathActions
+    actions = actions or PathActions()
     load = scene.load
     n_steps = load.steps if scene.ramps else 1
     dt_nominal = 1.0 / n_steps
@@ -271,8 +271,7 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
         violations = solver.domain_violations
         predicted = formulation.u.x.array.copy()
         ok, its, res, reason = solver.solve()
-        if (not ok and break_symmetry is not None
-                and reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE):
+        if not ok and reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE:
             # Newton's matrix is singular at a symmetric state (a flat, straight strip) from
             # which the load admits no nearby symmetric equilibrium: a bifurcation.  (A step
             # that is merely too long fails otherwise, and is halved.)  The lowest modes are
@@ -280,7 +279,7 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
             # seed for this load, not a state to go on from
             for index in range(SYMMETRY_MODES):
                 formulation.u.x.array[:] = saved
-                info = break_symmetry(index)
+                info = actions.break_symmetry(index)
                 if not info:
                     break
                 report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}) "
@@ -290,10 +289,10 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
                 if ok:
                     broken = info
                     break
-        if not ok and recover is not None:
+        if not ok and actions.can_recover:
             formulation.u.x.array[:] = predicted
             report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}); relaxing")
-            ok = bool(recover())
+            ok = bool(actions.recover())
             if ok:
                 its, res = solver.snes.getIterationNumber(), solver.history[-1][1] if solver.history else 0.0
         striction = solver.domain_violations > violations
@@ -327,16 +326,16 @@ def run_load_path(formulation, solver, scene, observe=None, report=print, stops=
                 raise err
             continue
         previous = (t, saved) if steps else None  # the start need not be a solution
-        if polish is not None and polish():
+        if actions.polish():
             previous = None
         t = t_new
-        obs = observe(values, t) if observe else {}
+        obs = actions.observe(values, t)
         if broken and "eigenvalue" in broken:
             obs["symmetry_broken"] = broken
             previous = None  # the secant would extrapolate the jump off the symmetric state
         broken = None
         converged = formulation.u.x.array.copy()
-        recorded = to_user(values) if to_user else {k: np.asarray(v).tolist() for k, v in values.items()}
+        recorded = actions.to_user(values)
         steps.append(LoadStep(len(steps) + 1, t, recorded, its, float(res), retries, obs))
         report(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"
                + "".join(f"  {k} = {_fmt(v)}" for k, v in list(obs.items())[:3]))

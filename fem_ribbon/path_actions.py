@@ -1,0 +1,120 @@
+"""What a load path does at its steps besides Newton: one object instead of loose callbacks.
+
+`run_load_path` (fem_ribbon.solver) asks a PathActions, at each step, to observe the converged
+state, to recover a failed step, to polish a converged one (leave a saddle) and to break the
+symmetry of a state Newton cannot leave.  The base class does nothing; `SceneActions` does what
+a scene asks (its observables, output.stability, load.relax, the XDMF series and snapshots)
+and keeps the state those actions share: the saddles left and the eigenvalues of the current
+state, and the critical modes of the last symmetric state.
+"""
+import numpy as np
+from mpi4py import MPI
+
+__all__ = ["PathActions", "SceneActions"]
+
+
+class PathActions:
+    """The actions of a bare load path: observe nothing, recover nothing, polish nothing."""
+
+    can_recover = False
+
+    def observe(self, values, t):
+        """Observables of the converged state at load fraction t (ramp values `values`)."""
+        return {}
+
+    def recover(self):
+        """Try to reach an equilibrium from the predicted state of a failed step; True if so."""
+        return False
+
+    def polish(self):
+        """Move a converged state to another equilibrium of the same load; True if it moved."""
+        return False
+
+    def break_symmetry(self, index):
+        """Move a symmetric state along its index-th critical mode; what was done, or None."""
+        return None
+
+    def to_user(self, values):
+        """The ramp values as a LoadStep records them."""
+        return {k: np.asarray(v).tolist() for k, v in values.items()}
+
+
+class SceneActions(PathActions):
+    """The actions of a scene's run (fem_ribbon.simulation): observables and stability per
+    step, saddles left, symmetry broken, relaxation after a failure, XDMF and snapshots."""
+
+    def __init__(self, run, say):
+        self.run, self.say = run, say
+        scene, fm = run.scene, run.fm
+        self.stability = scene.output.stability
+        self.can_recover = scene.load.relax
+        self.saddles_left, self.eigenvalues = [], None  # of the current state
+        self._modes_state, self._modes = None, None      # the last symmetric state's modes
+        self.written = 0
+        self._stops = run.stops
+        self.fm = fm
+
+    def to_user(self, values):
+        from .simulation import _user_values
+        return _user_values(self.fm, values)
+
+    def recover(self):
+        from .relaxation import relax
+        r = self.run
+        return relax(r.fm, r.solver, r.sampler.potential, nu_start=1e2,
+                     report=lambda *a: None).converged
+
+    def polish(self):
+        """Leave a saddle along its unstable mode: every band reported is a local minimum.
+
+        Without output.stability only a flat, straight state is checked: it is an equilibrium
+        under any load that keeps the symmetry (an axially compressed strip), stable or not,
+        and Newton converges to it from a flat start.
+        """
+        from .stability import is_flat_and_straight, leave_saddles
+        r = self.run
+        if not (self.stability or is_flat_and_straight(r.fm)):
+            return False
+        self.saddles_left, self.eigenvalues = leave_saddles(r.solver, r.sampler.potential, self.say)
+        return any(d["escaped"] for d in self.saddles_left)
+
+    def break_symmetry(self, index):
+        """From a flat, straight state that Newton cannot leave, step along its index-th
+        critical mode (the modes of one state are computed once for all its retries)."""
+        from .solver import SYMMETRY_MODES
+        from .stability import critical_modes, is_flat_and_straight
+        fm = self.fm
+        if not is_flat_and_straight(fm):
+            return None
+        # the same answer on every rank: the eigensolve below is collective
+        same = self._modes_state is not None and fm.comm.allreduce(
+            bool(np.array_equal(self._modes_state, fm.u.x.array)), op=MPI.LAND)
+        if not same:
+            self._modes_state = fm.u.x.array.copy()
+            self._modes = critical_modes(self.run.solver, SYMMETRY_MODES)
+        if index >= len(self._modes):
+            return None
+        value, shares, mode = self._modes[index]
+        fm.u.x.array[:] += mode
+        fm.u.x.scatter_forward()
+        return {"mode": index + 1, "eigenvalue": value,
+                "mode_shares": {k: v for k, v in shares.items() if v > 1e-3}}
+
+    def observe(self, values, t):
+        from .simulation import _snapshot, point_observables
+        from .stability import EIGENVALUES, constrained_hessian_eigenvalues, stability_record
+        r = self.run
+        obs = point_observables(r.fm, r.solver, r.sampler, r.scene.output.observables, r.scene)
+        if self.saddles_left:
+            obs["saddles_left"] = self.saddles_left
+        if self.stability:
+            ev = self.eigenvalues
+            obs.update(stability_record(ev if ev is not None
+                                        else constrained_hessian_eigenvalues(r.solver, EIGENVALUES)))
+        self.saddles_left, self.eigenvalues = [], None
+        if r.writer:
+            r.writer.write(self.written + 1.0)
+        self.written += 1
+        if r.out and any(abs(t - s) < 1e-9 for s in self._stops):
+            obs["snapshot"] = _snapshot(r.scene, r.fm, r.sampler, r.fields, values, r.out, self.say)
+        return obs
