@@ -5,7 +5,8 @@ twist Θ is the twisted circle for every Θ; it loses stability at Θ_c = 2π√
 On a mesh, λ(Θ) is the lowest eigenvalue of the constrained Hessian (fem_ribbon.stability) of
 the solved twisted circle, with the ring's exact zero eigenvalue set aside (with the start
 clamped as the gauge, the ring can still slide along itself with a spin: that mode costs
-nothing at every Θ).  Θ_h is the root of λ, by brentq.  Nothing here comes from
+nothing at every Θ).  Θ_h is the root of λ: brentq on the interpolant of λ sampled off Θ_c
+(MichellRing.threshold says why not on λ itself).  Nothing here comes from
 fem_ribbon.reference: the closed form is the independent truth the test and the benchmark
 compare against.
 
@@ -36,7 +37,7 @@ from test_closure import L, ring_scene, twisted_circle  # noqa: E402
 __all__ = ["critical_twist", "michell_scene", "MichellRing"]
 
 # the residual's round-off floor on this ring sits at the default snes_atol (1e-10 B/L²)
-SNES_ATOL = float(__import__("os").environ.get("MICHELL_ATOL", "1e-9"))
+SNES_ATOL = 1e-9
 SPREAD = 0.02  # the bracket: Θ_c (1 ± SPREAD)
 NODES = 10  # Chebyshev samples of λ on the bracket
 EIGENVALUES = 4  # the zero mode, the writhing pair and one above: the pair is never cut off
