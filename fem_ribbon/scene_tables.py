@@ -188,7 +188,7 @@ class Output:
     xdmf: bool = param(True, "write the XDMF")
     picture: bool = param(True, "write the PNG")
     stability: bool = param(
-        False, "serial: at every step, the lowest eigenvalues of the constrained Hessian Zᵀ H Z "
+        False, "at every step, the lowest eigenvalues of the constrained Hessian Zᵀ H Z (sparse, any ranks) "
         "(`lowest_eigenvalues`, `negative`, `near_zero`; the last step also under `stability`); "
         "an equilibrium that is a saddle (the relaxed start or a load step) is left along its "
         "unstable mode and relaxed, the lower end kept (`start.saddles_left`, or "
