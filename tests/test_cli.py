@@ -70,3 +70,24 @@ def test_keys_prints_the_scene_key_table():
     from fem_ribbon.scene import markdown_table
     r = cli("keys")
     assert r.returncode == 0 and r.stdout == markdown_table(), r.stderr
+
+
+def test_run_of_a_continuation_scene_writes_the_branch_and_the_diagram(tmp_path):
+    """`fem-ribbon run` on an arclength scene (demos/buckling, shortened): branch.csv,
+    branch.json with the located bifurcation, bifurcation_diagram.png, the special's XDMF."""
+    out = tmp_path / "br"
+    scene = str(ROOT / "demos" / "buckling" / "buckling.toml")
+    r = cli("run", scene, "--out", str(out), "--set", "mesh.elements=12",
+            "--set", "continuation.max_points=6", "--set", "continuation.follow=[1]",
+            "--set", "continuation.xdmf_points=[]")
+    assert r.returncode == 0, r.stdout + r.stderr
+    data = json.loads((out / "branch.json").read_text())
+    bif = [sp for sp in data["specials"] if sp["kind"] == "bifurcation"]
+    assert bif and bif[0]["located"] and {p["branch"] for p in data["points"]} == {1, 2}
+    header = (out / "branch.csv").read_text().splitlines()[0].split(",")
+    assert {"branch", "point", "kind", "stable", "t", "parameter", "energy", "negative"} <= set(header)
+    png = (out / "bifurcation_diagram.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10000
+    assert (out / "bifurcation_1.xdmf").exists()
+    s = json.loads((out / "summary.json").read_text())
+    assert s["continuation"]["branches"][1]["from_bifurcation"] == 1
