@@ -279,7 +279,8 @@ def follow_branches(fm, solver, sampler, fields, scene, out, say):
         files = _write_branch_outputs(cont, branches, rows, specials, fm, fields, scene, out)
     main = branches[0]
     steps = [LoadStep(pt.index, pt.t, parameter(pt.t)[1], pt.iterations, 0.0, 0,
-                      dict(pt.observables, negative=pt.negative, stable=pt.stable, kind=pt.kind,
+                      dict(pt.observables, negative=pt.negative, near_zero=pt.near_zero,
+                           stable=pt.stable, kind=pt.kind,
                            lowest_eigenvalues=pt.eigenvalues))
              for pt in main.points]
     problem.set_parameter(main.points[-1].t)  # the state the summary and picture describe
