@@ -61,3 +61,40 @@ def band_state(fm, solver, sampler):
             "twist": obs["twist"], "linking_number": obs["linking_number"],
             "unresolved_rotation": sampler.unresolved_rotation(),
             "max_abs_eta_prime_w": 2.0 * (1.0 - solver.striction_margin())}
+
+
+def arclength_branch(first, second, out, keys=(), report=print):
+    """Stage 1 (`first`, a scene, by its load path), then stage 2 (`second`, a scene with
+    continuation.method = "arclength") from stage 1's state, through fem_ribbon.simulation.run
+    into `out`; returns its record: the points and the located specials (from branch.json),
+    each branch's stop reason, the wall times.  `keys` are the extra point columns kept."""
+    import time
+    from fem_ribbon.simulation import run
+    from fem_ribbon.solver import SolveFailure
+    t0 = time.perf_counter()
+    arch, err1 = run_or_stop(first)
+    record = {"stage1_failure": err1, "stage1_wall_time_s": time.perf_counter() - t0}
+    if err1:
+        return record
+    t1 = time.perf_counter()
+    start = lambda fm: fm.interpolate_from(arch.formulation)
+    try:
+        sim, record["stage2_failure"] = run(second, out, report=report, initial=start), None
+    except SolveFailure as failure:
+        sim, record["stage2_failure"] = failure.simulation, str(failure)
+    record["stage2_wall_time_s"] = time.perf_counter() - t1
+    cont = sim.summary.get("continuation")
+    if cont is None:
+        return record
+    data = json.loads((Path(out) / "branch.json").read_text())
+    cols = ("branch", "point", "kind", "t", "parameter", "energy", "negative", "near_zero",
+            "newton_iterations", "ds", "tangent_t") + tuple(keys)
+    record["points"] = [{k: p.get(k) for k in cols} | {"lowest_eigenvalues": p["lowest_eigenvalues"][:4]}
+                        for p in data["points"]]
+    record["specials"] = [{k: sp.get(k) for k in ("number", "kind", "branch", "between", "t",
+                                                  "t_error", "parameter", "negative_before",
+                                                  "negative_after", "located", "energy")
+                           + tuple(keys)} for sp in data["specials"]]
+    record["branches"] = cont["branches"]
+    record["diagram_data"] = data
+    return record

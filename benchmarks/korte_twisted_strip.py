@@ -29,8 +29,9 @@ CASES = [
 ]
 
 
-def stages(path, overrides, delta, angle_max, steps):
-    """Raw scenes of stage 1 (shortening from flat) and stage 2 (twist at fixed shortening)."""
+def stages(path, overrides, delta, angle_max, steps, continuation=None):
+    """Scenes of stage 1 (shortening from flat) and stage 2 (twist at fixed shortening); stage 2
+    gets the [continuation] table `continuation` if given (benchmarks/korte_branch.py)."""
     given = tomllib.loads(Path(path).read_text())
     for table, values in overrides.items():
         given.setdefault(table, {}).update(values)
@@ -38,6 +39,8 @@ def stages(path, overrides, delta, angle_max, steps):
     twist["end"]["displacement"] = [-delta, 0.0, 0.0]
     twist["load"]["steps"] = steps
     twist["load"]["ramp"] = [{"parameter": "end.rotation_angle", "start": 0.0, "stop": angle_max}]
+    if continuation:
+        twist["continuation"] = dict(continuation)
     short = copy.deepcopy(given)
     short["end"].pop("displacement", None)
     short["load"].update(steps=4, ramp=[{"parameter": "end.displacement",

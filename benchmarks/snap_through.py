@@ -45,8 +45,9 @@ def _set(given, key, value):
     given.setdefault(table, {})[name] = value
 
 
-def stages(path, overrides, delta, d_max, steps):
-    """The raw scene dicts of stage 1 (shortening from flat) and stage 2 (lateral drive)."""
+def stages(path, overrides, delta, d_max, steps, continuation=None):
+    """The scenes of stage 1 (shortening from flat) and stage 2 (lateral drive); stage 2 gets
+    the [continuation] table `continuation` if given (benchmarks/snap_through_branch.py)."""
     given = tomllib.loads(Path(path).read_text())
     for k, v in overrides.items():
         _set(given, k, v)
@@ -54,6 +55,8 @@ def stages(path, overrides, delta, d_max, steps):
     lateral["load"]["steps"] = steps
     lateral["load"]["ramp"] = [{"parameter": "end.displacement", "start": [-delta, 0.0, 0.0],
                                 "stop": [-delta, d_max, 0.0]}]
+    if continuation:
+        lateral["continuation"] = dict(continuation)
     short = copy.deepcopy(given)
     short["load"].update(steps=4, ramp=[{"parameter": "end.displacement",
                                          "start": [0.0, 0.0, 0.0], "stop": [-delta, 0.0, 0.0]}])

@@ -1,0 +1,91 @@
+"""Benchmark: a clamped strip twisted about its axis at a fixed end shortening (Korte, Starostin
+& van der Heijden 2011), by pseudo-arclength continuation (fem_ribbon.continuation).
+
+Stage 1 (benchmarks/korte_twisted_strip.py) shortens the flat strip to (-Delta, 0, 0); stage 2
+starts from that arch and follows the branch of the end rotation about e_x through folds, the
+constrained Hessian's negative count at every point, folds and bifurcations located, the branch
+of the first bifurcation followed.  Per run: the branch (twist angle, energy, axial torque M_x,
+negative count), the located specials, what stopped it.
+    PYTHONPATH=$PWD:$PWD/benchmarks .venv/bin/python benchmarks/korte_branch.py \
+        [--cases 0,1] [--meshes 48,96] [--out benchmarks/results/korte_branch.json]
+"""
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from common import arclength_branch, write_results
+from korte_twisted_strip import SCENES, stages
+from snap_through_branch import plot, summarize
+
+CASES = [
+    ("rod B2/B1=100 C/B1=2", "korte_twisted_rod.toml", {}),
+    ("sadowsky", "korte_twisted_sadowsky.toml", {}),
+    ("wunderlich W/L=0.05", "korte_twisted_wunderlich.toml", {}),
+    ("wunderlich W/L=0.1", "korte_twisted_wunderlich.toml", {"ribbon": {"width": 0.1}}),
+]
+
+KEYS = ("end_force", "end_moment", "midspan_deflection", "max_abs_eta_prime_w")
+
+
+def run_case(label, path, overrides, delta, angle_max, settings, out, elements):
+    overrides = {**overrides, "mesh": {**overrides.get("mesh", {}), "elements": elements}}
+    short, twist = stages(SCENES / path, overrides, delta, angle_max, 10, settings)
+    t0 = time.perf_counter()
+    rec = arclength_branch(short, twist, out, KEYS)
+    rec.pop("diagram_data", None)
+    rec = {"label": label, "scene": path, "overrides": {str(k): v for k, v in overrides.items()},
+           "delta_over_L": delta, "angle_max": angle_max, "elements": elements,
+           "continuation": settings, **rec, "wall_time_s": time.perf_counter() - t0}
+    summarize(rec, "twist", ("end_moment", 0))
+    for sp in rec.get("specials", []):
+        print(f"  {label} N={elements}: {sp['kind']} at twist = {sp['twist']:.6g} rad "
+              f"(branch {sp['branch']}), negative {sp['negative_before']} -> "
+              f"{sp['negative_after']}, located {sp['located']}")
+    for b in rec.get("branches", []):
+        print(f"  {label} N={elements}: branch {b['number']} {b['points']} points, stopped: "
+              f"{b['stop_reason']}")
+    print(f"{label} N={elements}: {rec.get('stage1_failure') or rec.get('stage2_failure') or 'ok'}"
+          f" [{rec['wall_time_s']:.0f} s]", flush=True)
+    return rec
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default="benchmarks/results/korte_branch.json")
+    ap.add_argument("--delta", type=float, default=0.1)
+    ap.add_argument("--cases", default="0,1,2,3")
+    ap.add_argument("--meshes", default="48")
+    ap.add_argument("--turns", type=float, default=1.0, help="the ramp's stop, turns x 2 pi")
+    ap.add_argument("--ds", type=float, default=0.02)
+    ap.add_argument("--ds-max", type=float, default=0.05)
+    ap.add_argument("--max-points", type=int, default=60)
+    ap.add_argument("--follow", default="1")
+    ap.add_argument("--plots", default="benchmarks/results")
+    args = ap.parse_args()
+    settings = {"method": "arclength", "ds": args.ds, "ds_min": 1e-5, "ds_max": args.ds_max,
+                "max_points": args.max_points, "t_min": -0.05, "t_max": 1.0,
+                "follow": [int(x) for x in args.follow.split(",") if x]}
+    angle_max = 2.0 * np.pi * args.turns
+    runs = []
+    work = Path(tempfile.mkdtemp(prefix="korte_branch_"))
+    for i in (int(x) for x in args.cases.split(",")):
+        label, path, ov = CASES[i]
+        for n in (int(m) for m in args.meshes.split(",")):
+            rec = run_case(label, path, ov, args.delta, angle_max, settings, work / f"{i}_{n}", n)
+            runs.append(rec)
+            if args.plots and rec.get("points"):
+                slug = label.split()[0] + "".join(c for c in label.split("=")[-1] if c.isdigit())
+                rec["diagram"] = plot(rec, Path(args.plots) / f"korte_{slug}_N{n}.png", "twist",
+                                      "end_moment_0", "end rotation about e_x [rad]")
+            write_results(args.out, {"benchmark": "clamped strip twisted about its axis at fixed "
+                                     "shortening, pseudo-arclength continuation",
+                                     "reference": "A. P. Korte, E. L. Starostin, G. H. M. van der "
+                                                  "Heijden, Proc. R. Soc. A 467 (2011) 285-303",
+                                     "runs": runs})
+
+
+if __name__ == "__main__":
+    main()
