@@ -116,6 +116,7 @@ def natural_path(scene, previous, every, report=lambda *a: None):
     from mpi4py import MPI
     from fem_ribbon.formulation import Formulation
     from fem_ribbon.observables import Sampler, observe
+    from fem_ribbon.path_actions import PathActions
     from fem_ribbon.solver import NonlinearSolver, SolveFailure, run_load_path
     from fem_ribbon.stability import constrained_hessian_eigenvalues, stability_record
     from fem_ribbon.units import DIMENSIONS, ONE
@@ -124,21 +125,23 @@ def natural_path(scene, previous, every, report=lambda *a: None):
     solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options)
     sampler = Sampler(fm)
     user = fm.scales  # ramp values are dimensionless in the path: reported in the scene's units
-    count = [0]
+    class Record(PathActions):
+        """Observables at every step, the stability check at every `every`-th."""
+        count = 0
 
-    def on_step(values, t):
-        obs = observe(sampler, scene.output.observables, scene)
-        if fm.is_ribbon and np.isfinite(solver.striction_margin()):
-            obs["max_abs_eta_prime_w"] = 2.0 * (1.0 - solver.striction_margin())
-        count[0] += 1
-        if count[0] % every == 0:
-            obs.update(stability_record(constrained_hessian_eigenvalues(solver)))
-        obs["midpoint"] = sampler.at([0.5 * sampler.length], names=("x", "q"))["x"][0].tolist()
-        return obs
+        def observe(self, values, t):
+            obs = observe(sampler, scene.output.observables, scene)
+            if fm.is_ribbon and np.isfinite(solver.striction_margin()):
+                obs["max_abs_eta_prime_w"] = 2.0 * (1.0 - solver.striction_margin())
+            self.count += 1
+            if self.count % every == 0:
+                obs.update(stability_record(constrained_hessian_eigenvalues(solver)))
+            obs["midpoint"] = sampler.at([0.5 * sampler.length], names=("x", "q"))["x"][0].tolist()
+            return obs
 
     failure = None
     try:
-        steps = run_load_path(fm, solver, fm.scene, on_step, report)
+        steps = run_load_path(fm, solver, fm.scene, Record(), report)
     except SolveFailure as err:
         steps, failure = err.steps, str(err)
     rows = []
