@@ -19,6 +19,8 @@ For the finite element state:
 
 It is only a start: it is not an equilibrium of Wunderlich's model and must be relaxed.
 """
+import functools
+
 import numpy as np
 import ufl
 
@@ -121,12 +123,21 @@ def interpolate_from(fm, other):
     fm.set_boundary_values(other.ends.params)
 
 
+@functools.lru_cache(maxsize=4)
+def _ritz_band(modes):
+    """Sadowsky's Ritz band of length 2π (fem_ribbon.reference.mobius_ritz), computed once per
+    process: it depends on neither the mesh nor the width.  Its closure is integrated on 500
+    cells (4th-order Magnus: closure and U to ~1e-8), ample for a start that is relaxed next;
+    the reference's own default of 2000 is for its benchmark."""
+    from .reference import mobius_ritz as ritz
+    return ritz.solve(M=modes, n=500, starts=4, seed=0)
+
+
 def mobius_start(formulation, modes=8, spread=1.5):
     """Set the formulation's state to the shifted, smoothed Ritz Möbius band."""
-    from .reference import mobius_ritz as ritz
     fm = formulation
     L = fm.length
-    result = ritz.solve(M=modes, starts=4, seed=0)
+    result = _ritz_band(modes)
     eta0 = float(result["coefficients"][-1])
     delta = spread * float(fm.c["ribbon.width"].value) * (2.0 * np.pi / L)
     scale = L / (2.0 * np.pi)  # the Ritz band has length 2 pi: strains scale as 1 / length

@@ -66,9 +66,10 @@
 # on 64 elements and by $2\times10^{-4}$ on 128, a discretization effect that vanishes with
 # the mesh (`benchmarks/mobius_mesh.py`).
 #
-# Then the width is ramped (`load.ramp` on `ribbon.width`) towards the aspect-ratio limit
-# $W/L = 1/\sqrt3$, below which no paper Möbius band exists, until Newton stops; steps Newton
-# cannot take are tried by relaxation.  A second scene, [mobius_narrow.toml](mobius_narrow.toml),
+# Then the width is ramped (`load.ramp` on `ribbon.width`) to $W/L = 0.5$, towards the
+# aspect-ratio limit $W/L = 1/\sqrt3$ above which no paper Möbius band exists; steps Newton
+# cannot take are tried by relaxation.  Wider bands, by arclength continuation on graded
+# meshes, are `benchmarks/mobius_width_branch.py`'s (see the last section).  A second scene, [mobius_narrow.toml](mobius_narrow.toml),
 # starts the same way and ramps the width down to $W/L = 0.01$, towards Sadowsky's limit.
 
 # +
@@ -157,24 +158,22 @@ if MPI.COMM_WORLD.rank == 0:
           f"U/pi = {at['energy_normalized'] / np.pi:.4f} (Starostin & van der Heijden: 5.93)")
 # -
 
-# ## Where it stops, and why
+# ## How far it goes, and why it stops there
 #
 # The table above is what this run measured.  On 64 elements of degree 2, every band from
-# $W/L = 0.01$ to about $0.52$ is closed, has $Lk = 1/2$, $|q|^2 \approx 1$ between nodes and
+# $W/L = 0.01$ to $0.5$ is closed, has $Lk = 1/2$, $|q|^2 \approx 1$ between nodes and
 # no negative eigenvalue of the constrained Hessian; the twist $Tw$ falls from 0.32 at
 # $W/L = 0.01$ to a minimum near 0.239 at $W/L \approx 0.3$ and rises again, and $U$ grows
-# steeply towards the aspect-ratio limit, as in their figure 3.  The bands flatten into nearly flat triangles
-# bounded by fans of generatrices through one edge point, where $|\eta' W| \to 2$: the
-# stress localisation of Starostin and van der Heijden (2015).  The continuation stops near
-# $W/L = 0.52$ ($L/W \approx 1.93$, the limit is $\sqrt 3$): there $|\eta' W|$ is within
-# $10^{-6}$ of 2, $s \approx 8$, $d\tanh s/ds \approx 10^{-6}$, and the LU factorization of
-# the Jacobian fails (the run reports the PETSc error and keeps every band computed).
-# `mesh.eta_slope = "bounded"` (a box $|u| \le$ `mesh.slope_bound` on $u = \eta' W/2$,
-# solved as a variational inequality) is a second discretization of the same slope: on this
-# mesh its $U$ is within 0.12 % of this one up to $W/L = 0.4$.  It carries Newton and the
-# relaxation further, to $W/L \approx 0.56$, but there $|q|^2$ drops well below 1 between
-# nodes: 64 elements no longer resolve the frame at the fan's apex, and we do not count those
-# bands.
+# steeply towards the aspect-ratio limit, as in their figure 3.  The bands flatten into nearly
+# flat triangles bounded by fans of generatrices through one edge point, where
+# $|\eta' W| \to 2$: the stress localisation of Starostin and van der Heijden (2015).
+# The natural-parameter path on this mesh stops near $W/L = 0.52$–$0.55$, where $|\eta' W|$ is
+# within $10^{-6}$ of 2 and 64 elements no longer resolve the frame at the fan's apex
+# ($|q|^2$ falls below 0.9 between nodes): so this demo ends at 0.5.  The arclength branch
+# of `benchmarks/mobius_width_branch.py` (graded towards the flat point, up to 256 elements)
+# follows the band to $W/L \approx 0.556$–$0.561$, with no fold in $W$ and no bifurcation on
+# the way; it ends where the striction margin $1 - |\eta' W|/2$ reaches $10^{-14}$ and double
+# precision can no longer tell $\eta' W$ from 2 (its results file has the table).
 #
 # $U$ and $Tw$ at $W/L$ = 1/30, 0.1, 0.2, 0.3, 0.4 on 64, 128 and 256 elements, with their
 # rate (2) and extrapolated values, are printed by `benchmarks/mobius_widths.py`;
