@@ -101,10 +101,13 @@ def test_slope_is_collocated_and_the_surface_valid(band):
 @pytest.mark.parametrize("metric", ["dofs", "shape"])
 def test_sparse_check_is_the_dense_one_on_the_band(band, metric):
     """The closed band's seam multipliers constrain one another (rho_eta' = 0): both checks see
-    the one seam condition eta(L) = −eta(0), and agree."""
+    the one seam condition eta(L) = −eta(0), and agree.  The shape metric has no eta term, so
+    it is singular along eta: there, as where the package uses it (flat states), eta is held,
+    else the dense oracle's ZᵀGZ is singular and its eigenvalues lose digits."""
     from fem_ribbon.eigen import negative_count
     from fem_ribbon.stability import constrained_hessian_modes, stability_record
-    dense = constrained_hessian_modes(band.solver, 8, metric=metric, method="dense")[0]
-    sparse = constrained_hessian_modes(band.solver, 8, metric=metric)[0]
+    hold = ("eta",) if metric == "shape" else ()
+    dense = constrained_hessian_modes(band.solver, 8, metric=metric, method="dense", hold=hold)[0]
+    sparse = constrained_hessian_modes(band.solver, 8, metric=metric, hold=hold)[0]
     assert np.max(np.abs(dense - sparse)) < 1e-8 * np.max(np.abs(dense)), (dense, sparse)
     assert negative_count(band.solver) == stability_record(dense)["negative"] == 0
