@@ -18,7 +18,7 @@ import numpy as np
 
 from common import arclength_branch, write_results
 from korte_twisted_strip import SCENES, stages
-from snap_through_branch import plot, summarize
+from snap_through_branch import plot, print_branch, summarize
 
 CASES = [
     ("rod B2/B1=100 C/B1=2", "korte_twisted_rod.toml", {}),
@@ -40,15 +40,7 @@ def run_case(label, path, overrides, delta, angle_max, settings, out, elements):
            "delta_over_L": delta, "angle_max": angle_max, "elements": elements,
            "continuation": settings, **rec, "wall_time_s": time.perf_counter() - t0}
     summarize(rec, "twist", ("end_moment", 0))
-    for sp in rec.get("specials", []):
-        print(f"  {label} N={elements}: {sp['kind']} at twist = {sp['twist']:.6g} rad "
-              f"(branch {sp['branch']}), negative {sp['negative_before']} -> "
-              f"{sp['negative_after']}, located {sp['located']}")
-    for b in rec.get("branches", []):
-        print(f"  {label} N={elements}: branch {b['number']} {b['points']} points, stopped: "
-              f"{b['stop_reason']}")
-    print(f"{label} N={elements}: {rec.get('stage1_failure') or rec.get('stage2_failure') or 'ok'}"
-          f" [{rec['wall_time_s']:.0f} s]", flush=True)
+    print_branch(rec, label, elements, "twist", "twist = {:.6g} rad")
     return rec
 
 

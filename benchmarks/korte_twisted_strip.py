@@ -18,7 +18,7 @@ import numpy as np
 
 from common import run_or_stop, write_results
 from fem_ribbon.scene import scene_from_dict
-from snap_through import midpoint, natural_path
+from snap_through import midpoint, natural_path, stage2_record
 
 SCENES = Path(__file__).resolve().parent / "scenes"
 
@@ -61,18 +61,8 @@ def run_case(label, path, overrides, delta, angle_max, steps, every):
     o = arch.summary["observables"][-1]
     record["stage1"] = {"energy": o["energy"], "end_force": o["end_force"],
                         "midspan_deflection": o["midspan_deflection"], "midpoint": midpoint(arch)[0]}
-    rows, err2, last, _ = natural_path(twist, arch.formulation, every)
-    for r in rows:
-        r["twist"] = r["end.rotation_angle"][0]
-    record["stage2"] = rows
-    record["stage2_failure"] = err2
-    record["stability_last"] = last
-    record["twist_last_converged"] = rows[-1]["twist"] if rows else 0.0
-    checked = [r for r in rows if "negative" in r]
-    unstable = [r["twist"] for r in checked if r["negative"] > 0]
-    record["twist_first_unstable_checked"] = unstable[0] if unstable else None
-    record["twist_last_stable_checked"] = max([r["twist"] for r in checked if r["negative"] == 0],
-                                              default=None)
+    stage2_record(record, natural_path(twist, arch.formulation, every), "twist",
+                  lambda r: r["end.rotation_angle"][0])
     record["wall_time_s"] = time.perf_counter() - t0
     print(f"{label}, Delta/L = {delta}: twist reached {record['twist_last_converged']:.6g} rad "
           f"({record['twist_last_converged'] / np.pi:.4g} pi); first unstable/left saddle at "

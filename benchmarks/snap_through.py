@@ -85,17 +85,8 @@ def run_case(label, path, overrides, delta, d_max, steps, every):
                         "midpoint": midpoint(arch)[0],
                         "symmetry_broken": [s.get("symmetry_broken") for s in arch.summary["observables"]
                                             if "symmetry_broken" in s]}
-    rows, err2, last, _ = natural_path(lateral, arch.formulation, every)
-    for r in rows:
-        r["d"] = r["end.displacement"][1]
-    record["stage2"] = rows
-    record["stage2_failure"] = err2
-    record["stability_last"] = last
-    record["d_last_converged"] = rows[-1]["d"] if rows else 0.0
-    checked = [r for r in rows if "negative" in r]
-    unstable = [r["d"] for r in checked if r["negative"] > 0]
-    record["d_first_unstable_checked"] = unstable[0] if unstable else None
-    record["d_last_stable_checked"] = max([r["d"] for r in checked if r["negative"] == 0], default=None)
+    stage2_record(record, natural_path(lateral, arch.formulation, every), "d",
+                  lambda r: r["end.displacement"][1])
     record["chord_limit_d"] = float(np.sqrt(1.0 - (1.0 - delta) ** 2))
     record["wall_time_s"] = time.perf_counter() - t0
     print(f"{label}, Delta/L = {delta}: stage 2 reached d = {record['d_last_converged']:.6g} "
@@ -103,6 +94,23 @@ def run_case(label, path, overrides, delta, d_max, steps, every):
           f"{record['d_first_unstable_checked']} (last state: {last}); {'stopped: ' + err2[:120] if err2 else 'reached the end'}"
           f" [{record['wall_time_s']:.0f} s]")
     return record
+
+
+def stage2_record(record, path, name, value):
+    """Put a natural path's rows (the result of natural_path) into `record`, each with its
+    parameter `name` = value(row), and where it stopped and lost stability."""
+    rows, err2, last, _ = path
+    for r in rows:
+        r[name] = value(r)
+    record["stage2"] = rows
+    record["stage2_failure"] = err2
+    record["stability_last"] = last
+    record[f"{name}_last_converged"] = rows[-1][name] if rows else 0.0
+    checked = [r for r in rows if "negative" in r]
+    unstable = [r[name] for r in checked if r["negative"] > 0]
+    record[f"{name}_first_unstable_checked"] = unstable[0] if unstable else None
+    record[f"{name}_last_stable_checked"] = max([r[name] for r in checked if r["negative"] == 0],
+                                                default=None)
 
 
 def natural_path(scene, previous, every, report=lambda *a: None):

@@ -64,8 +64,14 @@ def run_case(label, path, overrides, delta, settings, out, elements):
            "d_max": d_max, "elements": elements, "continuation": settings, **rec,
            "wall_time_s": time.perf_counter() - t0}
     summarize(rec)
+    print_branch(rec, label, elements, "d_over_L", "d/L = {:.6g}")
+    return rec
+
+
+def print_branch(rec, label, elements, key, where):
+    """One line per located special (its `key` printed by the format `where`) and per branch."""
     for sp in rec.get("specials", []):
-        print(f"  {label} N={elements}: {sp['kind']} at d/L = {sp['d_over_L']:.6g} "
+        print(f"  {label} N={elements}: {sp['kind']} at {where.format(sp[key])} "
               f"(branch {sp['branch']}), negative {sp['negative_before']} -> "
               f"{sp['negative_after']}, located {sp['located']}")
     for b in rec.get("branches", []):
@@ -73,7 +79,6 @@ def run_case(label, path, overrides, delta, settings, out, elements):
               f"{b['stop_reason']}")
     print(f"{label} N={elements}: {rec.get('stage1_failure') or rec.get('stage2_failure') or 'ok'}"
           f" [{rec['wall_time_s']:.0f} s]", flush=True)
-    return rec
 
 
 def main():
