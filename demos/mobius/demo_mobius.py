@@ -70,9 +70,7 @@
 # aspect-ratio limit $W/L = 1/\sqrt3$ above which no paper Möbius band exists; steps Newton
 # cannot take are tried by relaxation.  Wider bands, by arclength continuation on graded
 # meshes, are `benchmarks/mobius_width_branch.py`'s (see the last section).  A second scene, [mobius_narrow.toml](mobius_narrow.toml),
-# ramps the width down to $W/L = 0.01$, towards Sadowsky's limit.  The band is relaxed (and
-# its saddle left) once, by a run of the first scene without its ramp; both width runs start
-# from that state (`initial=`, with `initial.relax = false`).
+# starts the same way and ramps the width down to $W/L = 0.01$, towards Sadowsky's limit.
 
 # +
 import os
@@ -90,31 +88,21 @@ here = Path(__file__).resolve().parent
 out = Path(os.environ.get("FEM_RIBBON_DEMO_OUT", "out")) / "mobius"
 out.mkdir(parents=True, exist_ok=True)
 overrides = sys.argv[1:]
-quick = bool(os.environ.get("FEM_RIBBON_DEMO_QUICK"))  # the test suite: the relaxed start only
-if quick:
-    overrides += ["load.relax=false", "output.stability=false"]
+if os.environ.get("FEM_RIBBON_DEMO_QUICK"):  # the test suite: the relaxed start only
+    overrides += ["load.ramp=[]", "load.steps=1", "load.relax=false", "output.stability=false",
+                  "output.snapshots=[]"]
 
 
-def continue_width(name, start=None, extra=(), tag=None):
-    """Run one scene of this folder, from the state of the Simulation `start` if given (then
-    without relaxing again), else from the relaxed Ritz band; a stopped continuation keeps
-    what converged."""
-    extra = list(extra) + ([] if start is None else ["initial.relax=false"])
-    initial = None if start is None else (lambda fm: fm.interpolate_from(start.formulation))
+def continue_width(name):
+    """Run one scene of this folder; a stopped continuation keeps what converged."""
     try:
-        return run(load_scene(here / f"{name}.toml", overrides + extra), out / (tag or name),
-                   initial=initial)
+        return run(load_scene(here / f"{name}.toml", overrides), out / name)
     except SolveFailure as failure:
         return failure.simulation
 
 
-# the relaxed band at W/L = 1/30 (a saddle left), once: both width runs start from it
-start = continue_width("mobius", extra=["load.ramp=[]", "load.steps=1", "output.snapshots=[]",
-                                        "output.plots=[]"], tag="mobius_start")
-sim = narrow = None
-if not quick and start.summary["converged"]:
-    sim = continue_width("mobius", start)             # W/L from 1/30 up to 0.5
-    narrow = continue_width("mobius_narrow", start)   # and down to 0.01
+sim = continue_width("mobius")  # W/L from 1/30 up, to where Newton stops
+narrow = None if os.environ.get("FEM_RIBBON_DEMO_QUICK") else continue_width("mobius_narrow")
 # -
 
 # ## The bands computed
@@ -123,11 +111,9 @@ if not quick and start.summary["converged"]:
 # `out/mobius/table.csv` and plotted, $U$ and $Tw$ against $W/L$:
 
 # +
-rows = start.summary["observables"][:1]
-for other in (sim, narrow):
-    if other is not None:
-        rows = rows + other.summary["observables"]
-rows = sorted(rows, key=lambda r: r["width_over_length"])
+rows = sim.summary["observables"]
+if narrow is not None:
+    rows = sorted(narrow.summary["observables"][1:] + rows, key=lambda r: r["width_over_length"])
 if MPI.COMM_WORLD.rank == 0:
     slope = "max|eta'W|"
     print(f"{'W/L':>7} {'U':>10} {'Tw':>8} {'Wr':>8} {'Lk':>9} {slope:>10} "
@@ -140,14 +126,13 @@ if MPI.COMM_WORLD.rank == 0:
               f"{r.get('lowest_eigenvalues', [float('nan')])[0]:10.3g} "
               f"{r['symmetry_misfit']:10.2e} {r['unresolved_rotation']:10.2e} "
               f"{r['min_quaternion_norm']:8.5f}")
-    for other in (start, sim, narrow):
-        if other is not None and "failure" in other.summary:
-            print("continuation stopped:", other.summary["failure"]["message"])
+    if "failure" in sim.summary:
+        print("continuation stopped:", sim.summary["failure"]["message"])
     from fem_ribbon.results.plots import plot_observables, write_table
     write_table(out / "table.csv", rows)
     plot_observables(out, rows, [["width_over_length", "energy_normalized"],
                                  ["width_over_length", "twist"]])
-assert rows, "the relaxation of the start did not converge: " + start.summary.get("failure", {}).get("message", "")
+assert rows, "the relaxation of the start did not converge: " + sim.summary.get("failure", {}).get("message", "")
 for r in rows:
     assert abs(r["linking_number"] - 0.5) < 1e-4, r["linking_number"]  # the topology of a band
     assert r["energy_normalized"] >= 2 * np.pi, r["energy_normalized"]  # Fenchel
