@@ -66,8 +66,8 @@ def run_case(label, path, overrides, delta, angle_max, steps, every):
     record["wall_time_s"] = time.perf_counter() - t0
     print(f"{label}, Delta/L = {delta}: twist reached {record['twist_last_converged']:.6g} rad "
           f"({record['twist_last_converged'] / np.pi:.4g} pi); first unstable/left saddle at "
-          f"{record['twist_first_unstable_checked']} (last state: {last}); "
-          f"{'stopped: ' + err2[:160] if err2 else 'reached the end'} [{record['wall_time_s']:.0f} s]")
+          f"{record['twist_first_unstable_checked']} (last state: {record['stability_last']}); "
+          f"{'stopped: ' + record['stage2_failure'][:160] if record['stage2_failure'] else 'reached the end'} [{record['wall_time_s']:.0f} s]")
     return record
 
 

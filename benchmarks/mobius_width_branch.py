@@ -28,7 +28,6 @@ Default: 64 elements (stability every 4th point), 128 uniform and graded (1.5), 
 A branch stops at t = 1 (W/L = 1/√3), below ds_min, or where the striction margin falls below
 MARGIN_FLOOR.
 """
-import json
 import sys
 import time
 from pathlib import Path

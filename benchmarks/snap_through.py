@@ -91,7 +91,7 @@ def run_case(label, path, overrides, delta, d_max, steps, every):
     record["wall_time_s"] = time.perf_counter() - t0
     print(f"{label}, Delta/L = {delta}: stage 2 reached d = {record['d_last_converged']:.6g} "
           f"(chord limit {record['chord_limit_d']:.4g}); first unstable/left saddle at "
-          f"{record['d_first_unstable_checked']} (last state: {last}); {'stopped: ' + err2[:120] if err2 else 'reached the end'}"
+          f"{record['d_first_unstable_checked']} (last state: {record['stability_last']}); {'stopped: ' + record['stage2_failure'][:120] if record['stage2_failure'] else 'reached the end'}"
           f" [{record['wall_time_s']:.0f} s]")
     return record
 

@@ -1,6 +1,5 @@
 """Geometry and energy densities: eq:Energy4 reduces to eq:Energy5 and eq:Energy6."""
 import numpy as np
-import pytest
 
 from fem_ribbon import geometry as g
 from fem_ribbon.energy import ribbon_energy_density
