@@ -188,7 +188,7 @@ class Continuation:
         F, Ft = p.solver.b.duplicate(), p.solver.b.duplicate()
         a, b, trial = F.duplicate(), F.duplicate(), F.duplicate()
         try:
-            norm = p.residual_norm()
+            norm = p.residual(F).norm()  # F holds the residual of the current iterate
             norm0, why = norm, ""
             step_size, state_size = np.inf, 1.0
             for it in range(self.s.max_newton + 1):
@@ -200,7 +200,6 @@ class Continuation:
                     return True, it, norm, ""  # at the residual's round-off floor
                 if it == self.s.max_newton:
                     return False, it, norm, f"no convergence in {it} Newton iterations"
-                p.residual(F)
                 self._factor(norm)
                 p.dF_dt(Ft)
                 F.scale(-1.0)
@@ -219,7 +218,7 @@ class Continuation:
                     trial.axpy(alpha, a)
                     p.set_parameter(t_base + alpha * dt)
                     p.set_state(trial)
-                    new = p.residual_norm()
+                    new = p.residual(F).norm()
                     if np.isfinite(new) and new <= (1.0 - 1e-4 * alpha) * norm:
                         break
                     alpha *= 0.5
