@@ -5,8 +5,11 @@ against fresh formulations."""
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -127,6 +130,68 @@ def test_resume_skips_done_cases_and_gives_the_same_table(serial, tmp_path):
     _same_table(serial[1], rows)
     with pytest.raises(SceneError, match="other arguments"):  # another sweep into the same DIR
         run_sweep(SCENE, ["ribbon.width=0.01:0.04:5"], out, BASE, report=lambda *a: None)
+
+
+KILL_AXES = [WIDTHS, "ribbon.poisson_ratio=0,0.3"]  # 8 cases
+
+
+def _sweep_command(out, mpi):
+    cmd = [sys.executable, "-m", "fem_ribbon", "sweep", str(SCENE), "--out", str(out), "--chunk", "1"]
+    for p in KILL_AXES:
+        cmd += ["--param", p]
+    for s in BASE:
+        cmd += ["--set", s]
+    return ([shutil.which("mpirun"), "-n", "2", "--oversubscribe"] if mpi else []) + cmd
+
+
+def _kill_session(sid):
+    """SIGKILL every process of session `sid` (as a batch system ends a job), until none is left."""
+    while True:
+        pids = []
+        for stat in Path("/proc").glob("[0-9]*/stat"):
+            try:
+                fields = stat.read_text().rsplit(")", 1)[1].split()
+            except OSError:  # the process ended meanwhile
+                continue
+            if int(fields[3]) == sid and fields[0] != "Z":  # fields[3]: the session id
+                pids.append(int(stat.parent.name))
+        if not pids:
+            return
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        time.sleep(0.05)
+
+
+@pytest.mark.mpi
+def test_a_killed_sweep_resumes_to_the_same_table(tmp_path):
+    """SIGKILL to the whole mpirun job once the first case is written, then the same command."""
+    if shutil.which("mpirun") is None:
+        pytest.skip("mpirun not installed")
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    whole = run_sweep(SCENE, KILL_AXES, tmp_path / "whole", BASE, chunk=1, report=lambda *a: None)
+    out = tmp_path / "killed"
+    job = subprocess.Popen(_sweep_command(out, mpi=True), env=env, start_new_session=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300
+    while not list(out.glob("case_*/summary.json")) and job.poll() is None:
+        assert time.monotonic() < deadline, "no case finished in 300 s"
+        time.sleep(0.02)
+    _kill_session(job.pid)  # the ranks have process groups of their own: kill the session
+    job.wait()
+    done = len(list(out.glob("case_*/summary.json")))
+    assert 1 <= done < 8, f"{done} of 8 cases were done when the job was killed"
+    assert not (out / "sweep.json").exists()  # the table is written at the end only
+    r = subprocess.run(_sweep_command(out, mpi=True), env=env, capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    meta = json.loads((out / "sweep.json").read_text())
+    assert meta["cases_skipped"] == done and meta["cases_solved"] == 8 - done
+    assert not list(out.glob(".case_*"))  # what the killed cases left is cleaned away
+    _same_table(whole, meta["cases"])
 
 
 def test_a_failed_case_is_recorded_and_the_others_complete(tmp_path):
