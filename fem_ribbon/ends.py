@@ -82,7 +82,7 @@ class Ends:
 
     def pin_rows(self, name):
         """The two quaternion rows b with b·q = 0 at a pinned end (reference frame there)."""
-        q_c = reference_quaternion(self.fm.kappa_g, self.position(name))
+        q_c = self.fm.reference.quaternion(self.position(name))
         return pin_rows(q_c, self.fm.scene.ends[name].pin_axis)
 
     def build(self):
@@ -156,9 +156,9 @@ class Ends:
         S0 = self.position(name)
         disp = np.asarray(params.get(f"{name}.displacement", e.displacement), float)
         angle = float(np.ravel(params.get(f"{name}.rotation_angle", e.rotation_angle))[0])
-        X0 = reference_centreline(fm.kappa_g, S0).ravel() + disp
+        X0 = fm.reference.position(S0).ravel() + disp
         q0 = kin.qmul(kin.rotation_quaternion(e.rotation_axis, angle),
-                      reference_quaternion(fm.kappa_g, S0))
+                      fm.reference.quaternion(S0))
         return X0, np.asarray(q0, float)
 
     def set_values(self, params):

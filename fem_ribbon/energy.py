@@ -23,16 +23,17 @@ def trace_K0_squared(omega1, eta):
 
 
 def ribbon_energy_density(model, omega1, eta, eta_prime, D, width, kappa_g, K_r, nu,
-                          ops=_ops.NUMPY, slope=None):
+                          ops=_ops.NUMPY, slope=None, edges=None):
     """Energy per unit length, eq:Energy4: (D/2)[I tr K0² − 2 (V+ − V-) Q_r : K0].
 
     I = ∫ dV/(1 − V/V_c) is the full transverse integral for 'wunderlich' and its W → 0 limit
     V+ − V- for 'sadowsky' (eq:Energy6), where the energy no longer depends on eta'.  Given
     `slope` s (rectangular ribbons only), eta' W = 2 tanh(s) and I = W s / tanh(s), eq:Energy5.
+    `edges` = (V-, V+) of a general ribbon (fem_ribbon.edges); else eq:Bounds with `width`.
     """
-    V_minus, V_plus = edge_functions(eta, width, kappa_g, ops)
+    V_minus, V_plus = edges if edges is not None else edge_functions(eta, width, kappa_g, ops)
     if model == "wunderlich" and slope is not None:
-        if kappa_g != 0.0:
+        if not (isinstance(kappa_g, float) and kappa_g == 0.0):
             raise ValueError("the slope variable s is for rectangular ribbons (kappa_g = 0)")
         I = width * wunderlich_factor_of_slope(slope, ops)
     elif model == "wunderlich":

@@ -39,7 +39,10 @@ import dolfinx.mesh
 from . import compat, kinematics as kin, lagrangian, ops, starts
 from .ends import END, START, Ends
 from .energy import corrected_sadowsky_density, ribbon_energy_density, rod_energy_density
+from . import profile as prof
+from .edges import edge_discriminant, general_edge_functions
 from .geometry import edge_functions, inverse_striction
+from .reference_curve import ReferenceCurve
 from .slope import slope_strategy
 from .spaces import MixedSpace
 from .units import nondimensional, scales_of
@@ -129,7 +132,12 @@ class Formulation:
         self.length = L = scene.length
         self.mesh = compat.interval_mesh_3d(comm, m.elements, L,
                                             graded_vertices(m.elements, L, m.refine_at, m.grading))
-        self.kappa_g = scene.ribbon.geodesic_curvature if self.is_ribbon else 0.0
+        # kappa_g: a float for a constant curvature (the reference frame's closed forms), None
+        # for a table; the forms see kappa_g_form (fem_ribbon.edges for general ribbons)
+        kg = scene.ribbon.geodesic_curvature if self.is_ribbon else 0.0
+        self.kappa_g = None if isinstance(kg, tuple) else kg
+        self.reference = ReferenceCurve(kg, L)
+        self.general = scene.is_general_ribbon
         self.closed = scene.closure.closed
         self.half_turns = scene.closure.half_turns
         # Sadowsky's eta is algebraic: only Wunderlich's eta needs the seam condition
@@ -220,6 +228,7 @@ class Formulation:
             self.c["rod.bending_stiffness"] = C(sc.rod.bending_stiffness)
             self.c["rod.twisting_stiffness"] = C(sc.rod.twisting_stiffness)
             self.stiffness = sc.rod.bending_stiffness[0]
+        self._build_profiles()
         self.c["units.stiffness"] = C(self.stiffness)  # B of the twin (1 up to rounding)
         self.c["units.length"] = C(self.length)        # L of the twin (1 up to rounding)
         # B / L², the force scale (fem_ribbon.units), as UFL: the scale of penalties and shifts
@@ -232,6 +241,47 @@ class Formulation:
         for name, e in sc.ends.items():
             self.c[f"{name}.force"] = C(e.force)
             self.c[f"{name}.moment"] = C(e.moment)
+
+    def _build_profiles(self):
+        """kappa_g and w± as UFL: the literal 0 (rectangular), a Constant (annulus), or CG_k
+        Functions interpolated from the tables (general): values in Constants and Functions,
+        so other values of the same kind reuse the compiled forms."""
+        self.profiles = {}
+        if not self.is_ribbon:
+            self.kappa_g_form = 0.0
+            return
+        r = self.scene.ribbon
+        if self.scene.is_rectangular:
+            self.kappa_g_form = 0.0
+        elif not self.general:
+            self.c["ribbon.geodesic_curvature"] = fem.Constant(
+                self.mesh, PETSc.ScalarType(r.geodesic_curvature))
+            self.kappa_g_form = self.c["ribbon.geodesic_curvature"]
+        if not self.general:
+            return
+        V = fem.FunctionSpace(self.mesh, ("Lagrange", self.degree))
+        wp, wm = self.scene.edge_offsets()
+        given = {"kappa_g": r.geodesic_curvature, "w_plus": r.edge_offset_plus,
+                 "w_minus": r.edge_offset_minus}
+        for name, p in given.items():
+            if p is None:
+                continue
+            f = fem.Function(V, name=name)
+            f.interpolate(lambda x, p=p: prof.values(p, x[0]))
+            self.profiles[name] = f
+        self.kappa_g_form = self.profiles["kappa_g"]
+        half = 0.5 * self.c["ribbon.width"]
+        self.edge_offset_forms = tuple(self.profiles.get(n, half) for n in ("w_plus", "w_minus"))
+
+    def edges(self, eta):
+        """(V-, V+) as UFL: eq:rectangular-ribbon, eq:Bounds, or fem_ribbon.edges (general)."""
+        if not self.general:
+            return edge_functions(eta, self.c["ribbon.width"], self.kappa_g_form
+                                  if self.kappa_g else 0.0, ops.UFL)
+        wp, wm = self.edge_offset_forms
+        d = lambda f: self.derivative(f) if isinstance(f, fem.Function) else 0.0
+        kg = self.kappa_g_form
+        return general_edge_functions(eta, wp, wm, kg, (d(wp), d(wm), d(kg)), ops.UFL)
 
     # -- physics ----------------------------------------------------------------------------
     def derivative(self, f):
@@ -264,9 +314,11 @@ class Formulation:
             Kr = self.c["ribbon.natural_curvature"]
             return ribbon_energy_density(self.scene.model, omega[0], self.f["eta"],
                                          self.slope.eta_prime(self), self.c["ribbon.bending_modulus"],
-                                         self.c["ribbon.width"], self.kappa_g, (Kr[0], Kr[1], Kr[2]),
+                                         self.c["ribbon.width"], self.kappa_g_form,
+                                         (Kr[0], Kr[1], Kr[2]),
                                          self.c["ribbon.poisson_ratio"], ops.UFL,
-                                         slope=self.slope.energy_slope(self))
+                                         slope=self.slope.energy_slope(self),
+                                         edges=self.edges(self.f["eta"]))
         B12 = self.c["rod.bending_stiffness"]
         B = (B12[0], B12[1], self.c["rod.twisting_stiffness"])
         wr = self.c["rod.natural_strains"]
@@ -342,9 +394,25 @@ class Formulation:
 
         From eta itself, also with a slope variable: the surface is built from eta."""
         eta = self.f["eta"]
-        A = inverse_striction(eta, self.derivative(eta), self.kappa_g)
-        Vm, Vp = edge_functions(eta, self.c["ribbon.width"], self.kappa_g, ops.UFL)
+        A = inverse_striction(eta, self.derivative(eta), self.kappa_g_form)
+        Vm, Vp = self.edges(eta)
         return ufl.min_value(1.0 - A * Vp, 1.0 - A * Vm)
+
+    def domain_margin(self):
+        """UFL: the striction margin and, on a curved ribbon, each edge's discriminant 1 − a c
+        (> 0: the generatrix meets the edge, fem_ribbon.edges): the solver refuses a state
+        where it is <= 0 (or NaN)."""
+        margin = self.striction_margin()
+        if self.kappa_g_form == 0.0:
+            return margin
+        eta, kg = self.f["eta"], self.kappa_g_form
+        if self.general:
+            wp, wm = self.edge_offset_forms
+        else:
+            wp = wm = 0.5 * self.c["ribbon.width"]
+        for n in (wp, -wm):
+            margin = ufl.min_value(margin, edge_discriminant(eta, n, kg))
+        return margin
 
     def variable_bounds(self):
         """(lower, upper) Functions on W for a variational-inequality solve, or None."""

@@ -65,9 +65,9 @@ def ribbon_constraints(fm):
     if not fm.is_ribbon:
         return None
     if not fm.has_eta:  # sadowsky_corrected: −lambda_g C_g only
-        return f["lam_g"] * (omega[1] - fm.kappa_g) * fm.dx
+        return f["lam_g"] * (omega[1] - fm.kappa_g_form) * fm.dx
     lam, eta = f["lam"], f["eta"]
-    return (lam[0] * (omega[1] - fm.kappa_g) + lam[1] * (omega[2] - eta * omega[0])) * fm.dx
+    return (lam[0] * (omega[1] - fm.kappa_g_form) + lam[1] * (omega[2] - eta * omega[0])) * fm.dx
 
 
 def proximal(fm):

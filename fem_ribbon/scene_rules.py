@@ -116,18 +116,70 @@ def _check_ribbon(s):
     r = replace(r, bending_modulus=D)
     if s.is_ribbon:
         _width("ribbon.width", r.width, r)
-        if abs(r.geodesic_curvature) * r.width / 2.0 >= 1.0:
-            fail("ribbon.geodesic_curvature", "|kappa_g| W / 2 must be < 1 (inner edge radius "
-                 f"> 0), got {abs(r.geodesic_curvature) * r.width / 2:g}")
+        if not isinstance(r.geodesic_curvature, tuple) and s.edge_offsets() == (r.width / 2,) * 2:
+            if abs(r.geodesic_curvature) * r.width / 2.0 >= 1.0:
+                fail("ribbon.geodesic_curvature", "|kappa_g| W / 2 must be < 1 (inner edge "
+                     f"radius > 0), got {abs(r.geodesic_curvature) * r.width / 2:g}")
+        _check_edges(replace(s, ribbon=r))
     if s.model == "sadowsky_corrected":
         # the corrected energy is derived for naturally flat, rectangular ribbons
-        if r.geodesic_curvature != 0.0:
+        if not s.is_rectangular:
             fail("ribbon.geodesic_curvature", "model 'sadowsky_corrected' is for rectangular "
-                 f"ribbons: must be 0, got {r.geodesic_curvature!r}")
+                 f"ribbons: must be 0 with no edge offsets, got {r.geodesic_curvature!r}")
         if any(r.natural_curvature):
             fail("ribbon.natural_curvature", "model 'sadowsky_corrected' is for naturally flat "
                  f"ribbons: must be [0, 0, 0], got {list(r.natural_curvature)!r}")
     return replace(s, ribbon=r)
+
+
+def _piece_minima(f, pts):
+    """min over [pts[0], pts[-1]] of f, a quadratic on each [pts[i], pts[i+1]]: at the ends or
+    at the vertex of each piece (from three samples)."""
+    a, b = pts[:-1], pts[1:]
+    fa, fm, fb = f(a), f(0.5 * (a + b)), f(b)
+    curv = fa - 2.0 * fm + fb  # 2 × the quadratic's coefficient × (h/2)²
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.where(curv > 0.0, 0.5 * (a + b) + 0.25 * (b - a) * (fa - fb) / curv, a)
+    x = np.clip(x, a, b)
+    S = np.concatenate([pts, x])
+    values = f(S)
+    i = int(np.argmin(values))
+    return float(values[i]), float(S[i])
+
+
+def _check_edges(s):
+    """Tables cover [0, L]; the width w+ + w- > 0 and each edge inside its radius of curvature,
+    1 − kappa_g w+ > 0 and 1 + kappa_g w- > 0 (eq:logArgumentPositive1 at eta = eta' = 0, and the
+    edge circles of eq:Bounds real), at every S: checked where these piecewise-quadratic
+    functions of S take their minima."""
+    from .profile import break_points, check_cover, values
+    r, L = s.ribbon, s.length
+    keys = {"geodesic_curvature": r.geodesic_curvature, "edge_offset_plus": r.edge_offset_plus,
+            "edge_offset_minus": r.edge_offset_minus}
+    for name, p in keys.items():
+        check_cover(f"ribbon.{name}", p, L)
+    kg = r.geodesic_curvature
+    wp, wm = s.edge_offsets()
+    pts = break_points(kg, wp, wm, length=L)
+    width, S = _piece_minima(lambda x: values(wp, x) + values(wm, x), pts)
+    if not width > 0.0:
+        fail("ribbon.edge_offset_plus", f"the width w+ + w- must be > 0 at every S, got {width:g} "
+             f"at S = {S:g} (with ribbon.edge_offset_minus)")
+    for name, sign, w in (("edge_offset_plus", 1.0, wp), ("edge_offset_minus", -1.0, wm)):
+        gap, S = _piece_minima(lambda x: 1.0 - sign * values(kg, x) * values(w, x), pts)
+        if not gap > 0.0:
+            fail("ribbon.geodesic_curvature", f"the {'+' if sign > 0 else '−'} edge must lie "
+                 f"inside its centre of curvature: 1 {'−' if sign > 0 else '+'} kappa_g w"
+                 f"{'+' if sign > 0 else '-'} must be > 0 at every S (|kappa_g| w < 1 for an "
+                 f"inner edge, |kappa_g| W / 2 < 1 for w± = W/2), got {gap:g} at S = {S:g} "
+                 f"(ribbon.{name})")
+    if s.is_general_ribbon and (r.edge_offset_plus, r.edge_offset_minus) != (None, None):
+        for i, ramp in enumerate(s.ramps):
+            name = ramp.get("parameter") if isinstance(ramp, dict) else ramp.parameter
+            if name == "ribbon.width":
+                fail(f"load.ramp[{i}].parameter", "ribbon.width cannot be ramped when "
+                     "ribbon.edge_offset_plus or edge_offset_minus is given (W is then only the "
+                     "stiffness scale); ramp a ribbon without edge offsets")
 
 
 def _width(key, W, r):
@@ -288,15 +340,15 @@ def _check_mesh(s):
     """The strain penalty in range; the slope strategies only where they are derived."""
     _ratio("mesh.strain_penalty", [s.mesh.strain_penalty], 1.0, "beta / stiffness")
     m = s.mesh
-    if m.eta_slope != "direct" and (s.model != "wunderlich" or s.ribbon.geodesic_curvature != 0.0):
-        fail("mesh.eta_slope", f"{m.eta_slope!r} is for Wunderlich ribbons with "
-                               "ribbon.geodesic_curvature = 0")
+    if m.eta_slope != "direct" and (s.model != "wunderlich" or not s.is_rectangular):
+        fail("mesh.eta_slope", f"{m.eta_slope!r} is for rectangular Wunderlich ribbons: "
+                               "ribbon.geodesic_curvature = 0 and no edge offsets")
     return s
 
 
 def _check_initial(s):
     """The starting shape fits the scene; helix strains in range."""
-    i, kg = s.initial, s.ribbon.geodesic_curvature
+    i, kg = s.initial, (0.0 if s.is_straight else 1.0)
     if i.shape == "mobius" and (s.model == "rod" or not s.closure.closed
                                 or s.closure.half_turns != 1 or kg != 0.0):
         fail("initial.shape", "'mobius' is the start of a closed (closure.closed = true), straight "

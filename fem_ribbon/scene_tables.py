@@ -42,9 +42,19 @@ class Ribbon:
     thickness: float = param(None, "h, with youngs_modulus", "m", kind="number", optional=True,
                              low=0.0, low_open=True)
     poisson_ratio: float = param(0.0, "ν", low=-1.0, high=0.5, low_open=True)
-    geodesic_curvature: float = param(
-        0.0, "κg: 0 for a rectangular ribbon, else annular, edges by eq:Bounds", "1/m",
-        shown_range="|κg| W/2 < 1")
+    geodesic_curvature: object = param(
+        0.0, "κg(S) of the reference centre-line: a number (0: rectangular, else annular, "
+        "edges by eq:Bounds) or a table `[[S, κg], ...]`, piecewise linear, S covering [0, L]",
+        "1/m", kind="profile",
+        shown_range="number or table; 1 − κg w+ > 0 and 1 + κg w- > 0 (|κg| W/2 < 1)")
+    edge_offset_plus: object = param(
+        None, "w+(S): distance of the + edge (towards +D1) from the centre-line, a number or a "
+        "table `[[S, w+], ...]`; with either offset set, W is only the stiffness scale D W "
+        "(and W/L), and edges are fem_ribbon.edges", "m", kind="profile", optional=True,
+        shown_default="W/2", shown_range="number or table; w+ + w- > 0")
+    edge_offset_minus: object = param(
+        None, "w-(S): distance of the − edge (towards −D1), the same way", "m", kind="profile",
+        optional=True, shown_default="W/2", shown_range="number or table; w+ + w- > 0")
     natural_curvature: tuple = param(
         ZERO, "(K^r_33, K^r_13, K^r_11) in (d3, d1); Q_r by eq:MomentQ", "1/m", ramp=True)
 
@@ -277,6 +287,31 @@ class Scene:
     def length(self):
         """L [m]."""
         return self.ribbon.length
+
+    @property
+    def is_general_ribbon(self):
+        """True for a ribbon with a kappa_g table or edge offsets: edges by fem_ribbon.edges."""
+        r = self.ribbon
+        return self.is_ribbon and (isinstance(r.geodesic_curvature, tuple)
+                                   or r.edge_offset_plus is not None
+                                   or r.edge_offset_minus is not None)
+
+    @property
+    def is_rectangular(self):
+        """True for a ribbon of constant width W about a straight centre-line (kappa_g = 0)."""
+        return self.is_ribbon and not self.is_general_ribbon and self.ribbon.geodesic_curvature == 0.0
+
+    @property
+    def is_straight(self):
+        """True when the reference centre-line is straight (kappa_g = 0 everywhere)."""
+        k = self.ribbon.geodesic_curvature
+        return all(v == 0.0 for _, v in k) if isinstance(k, tuple) else k == 0.0
+
+    def edge_offsets(self):
+        """(w+, w-) as profiles (numbers or tables), W/2 where unset."""
+        r = self.ribbon
+        half = 0.5 * r.width
+        return tuple(half if w is None else w for w in (r.edge_offset_plus, r.edge_offset_minus))
 
     @property
     def ends(self):

@@ -41,7 +41,7 @@ def fail(key, msg):
 @dataclasses.dataclass(frozen=True)
 class Spec:
     """What a scene parameter may hold: its kind, default, range or choices, unit and doc."""
-    kind: str         # number, integer, bool, choice, vector, list, table, identifier
+    kind: str         # number, integer, bool, choice, vector, list, table, identifier, profile
     default: object
     doc: str
     unit: str = "-"
@@ -228,6 +228,11 @@ def _check_table(key, spec, value, bound_of):
     return dict(value)
 
 
+def _check_profile(key, spec, value, bound_of):
+    from .profile import check_profile  # profile builds on this module's checkers
+    return check_profile(key, value)
+
+
 def _check_identifier(key, spec, value, bound_of):
     if not isinstance(value, str) or not value.replace("_", "").isalnum():
         fail(key, f"must be letters, digits and underscores, e.g. {spec.default!r}")
@@ -253,7 +258,7 @@ def ramp_value(key, value, n):
 
 CHECKS = {"number": _check_number, "integer": _check_integer, "bool": _check_bool,
           "choice": _check_choice, "vector": _check_vector, "list": _check_list,
-          "table": _check_table, "identifier": _check_identifier}
+          "table": _check_table, "identifier": _check_identifier, "profile": _check_profile}
 
 
 def check(key, spec, value, bound_of=None):
@@ -334,7 +339,8 @@ def _range(spec):
         text = text if spec.kind == "choice" else f"list of {text}"
     else:
         text = {"bool": "true, false", "list": "list", "table": "table",
-                "identifier": "letters, digits, _"}[spec.kind]
+                "identifier": "letters, digits, _",
+                "profile": "number, or table `[[S, value], ...]`"}[spec.kind]
     if spec.also:
         text += ", or " + ", ".join(f'`"{a}"`' for a in spec.also)
     return text

@@ -17,6 +17,8 @@ from mpi4py import MPI
 from . import compat
 from .diagnostics import warn_rigid_twist
 from .formulation import Formulation
+from . import profile as prof
+from .edges import general_edge_functions
 from .energy import across_width_weight, surface_energy_density
 from .geometry import edge_functions
 from .observables import Sampler, observe
@@ -435,7 +437,7 @@ def _surface_density(fm, sampler, fields, S, eta, V_minus, V_plus):
     eta_prime = f["eta_prime"] if fm.scene.model == "wunderlich" else np.zeros_like(eta)
     t = np.linspace(0.0, 1.0, _PICTURE_ACROSS)[None, :]
     v = (1.0 - t) * V_minus[:, None] + t * V_plus[:, None]  # as picture._across_coordinates
-    kappa_g = fm.kappa_g / L
+    kappa_g = _reference_samples(fm, S)[0][:, None]
     col = (eta[:, None], eta_prime[:, None])
     Kr = [float(k) / L for k in fm.c["ribbon.natural_curvature"].value]
     if not any(Kr):
@@ -445,6 +447,16 @@ def _surface_density(fm, sampler, fields, S, eta, V_minus, V_plus):
     omega1 = np.atleast_2d(f["omega"])[:, :1]
     return surface_energy_density(omega1, *col, v, sampler.stiffness() / W, kappa_g, Kr,
                                   float(fm.c["ribbon.poisson_ratio"].value))
+
+
+def _reference_samples(fm, S):
+    """kappa_g [1/m], w± [m] and (w+', w-', kappa_g') at S [m], in the user's units."""
+    L = fm.scales.length
+    s = np.asarray(S, dtype=float) / L
+    kg = fm.scene.ribbon.geodesic_curvature if fm.is_ribbon else 0.0
+    wp, wm = fm.scene.edge_offsets() if fm.is_ribbon else (0.0, 0.0)
+    slopes = (prof.slopes(wp, s), prof.slopes(wm, s), prof.slopes(kg, s) / L**2)
+    return prof.values(kg, s) / L, L * prof.values(wp, s), L * prof.values(wm, s), slopes
 
 
 def picture(sim, path, n=None):
@@ -469,7 +481,11 @@ def render_state(fm, sampler, fields, path, title, n=None, wait=True):
         W = float(fm.c["ribbon.width"].value)
         # sadowsky_corrected has no eta: its generatrices are drawn along d1 (eta = 0)
         eta = v["eta"] if fm.has_eta else np.zeros(n)
-        Vm, Vp = (L * V for V in edge_functions(eta, W, fm.kappa_g))
+        if fm.general:
+            kg, wp, wm, slopes = _reference_samples(fm, S)
+            Vm, Vp = general_edge_functions(eta, wp, wm, kg, slopes)
+        else:
+            Vm, Vp = (L * V for V in edge_functions(eta, W, fm.kappa_g))
         if fm.has_eta:
             options.update(n_across=_PICTURE_ACROSS,
                            scalars_name="surface energy density [J/m^2]")

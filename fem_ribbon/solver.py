@@ -72,6 +72,7 @@ class NonlinearSolver:
             pts, _ = basix.make_quadrature(basix.CellType.interval, formulation.quadrature_degree)
             pts = np.concatenate([pts, [[0.0], [1.0]]])  # the nodes too: outputs live there
             self._domain_expr = fem.Expression(formulation.striction_margin(), pts)
+            self._reach_expr = fem.Expression(formulation.domain_margin(), pts)
         # with the slope variable s the energy is finite for every state, and the box on u keeps
         # every iterate inside: no Inf residual is needed (the margin, from eta, is reported)
         self.check_domain = (self._domain_expr is not None
@@ -145,11 +146,23 @@ class NonlinearSolver:
         from mpi4py import MPI
         return mesh.comm.allreduce(local, op=MPI.MIN)
 
+    def domain_margin(self):
+        """min over the points of the striction margin and the edges' discriminants (curved
+        ribbons: the generatrix must meet both edges); NaN counts as outside (−inf)."""
+        if self._domain_expr is None:
+            return np.inf
+        mesh = self.fm.mesh
+        n = mesh.topology.index_map(mesh.topology.dim).size_local
+        vals = self._reach_expr.eval(np.arange(n, dtype=np.int32))
+        local = (-np.inf if np.isnan(vals).any() else np.min(vals)) if vals.size else np.inf
+        from mpi4py import MPI
+        return mesh.comm.allreduce(local, op=MPI.MIN)
+
     def _F(self, snes, x, F):
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         x.copy(self.fm.u.vector)
         self.fm.u.vector.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
-        if self.check_domain and self.striction_margin() <= 0.0:
+        if self.check_domain and not self.domain_margin() > 0.0:
             # striction line on the ribbon: the log is undefined; an infinite residual makes the
             # line search cut the Newton step back (PETSc treats Inf as a failed trial step)
             self.domain_violations += 1
@@ -288,7 +301,7 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
             # secant predictor along the path: Newton starts close to the new solution
             t_prev, u_prev = previous
             formulation.u.x.array[:] = saved + (t_new - t) / (t - t_prev) * (saved - u_prev)
-            if solver.check_domain and solver.striction_margin() <= 0.0:  # left the domain
+            if solver.check_domain and not solver.domain_margin() > 0.0:  # left the domain
                 formulation.u.x.array[:] = saved
         violations = solver.domain_violations
         predicted = formulation.u.x.array.copy()

@@ -45,7 +45,7 @@ def set_start(formulation):
 def set_reference_state(fm):
     """Start from the reference configuration, plus the scene's rotation perturbation."""
     init = fm.scene.initial
-    L, kg = fm.length, fm.kappa_g
+    L = fm.length
     eps, axis, mode = init.perturbation, init.perturbation_axis, init.perturbation_mode
     shape = np.cos if init.perturbation_shape == "cos" else np.sin
 
@@ -63,7 +63,7 @@ def set_reference_state(fm):
         if init.shape == "helix":  # constant material strains: q = exp(S Omega / 2)
             qr = kin.rotation_quaternion(Omega / rate, rate * S, np.cos, np.sin)
         else:
-            qr = reference_quaternion(kg, S)
+            qr = fm.reference.quaternion(S)
         qr = kin.qmul(qr, kin.rotation_quaternion(kin.E[2], twist * S, np.cos, np.sin))
         qp = kin.rotation_quaternion(axis, eps * shape(mode * np.pi * S / L), np.cos, np.sin)
         return kin.qmul(qp, qr)

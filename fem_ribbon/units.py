@@ -20,6 +20,7 @@ import math
 from dataclasses import replace
 
 from .schema import UNIT_POWERS, SceneError, specs_of
+from .profile import scaled
 from .scene_tables import TABLES
 
 __all__ = ["Scales", "scales_of", "nondimensional", "dimensional", "DIMENSIONS", "FIELD_DIMENSIONS",
@@ -37,6 +38,10 @@ DENSITY = (-2, 1)                 # energy per unit length [J/m]
 DIMENSIONS = {f"{section}.{name}": spec.dimension for section, (cls, _) in TABLES.items()
               for name, spec in specs_of(cls).items()
               if spec.dimension != ONE and name not in ("youngs_modulus", "thickness")}
+
+# Keys whose value may be a table [[S, value], ...] (fem_ribbon.profile)
+PROFILE_KEYS = {f"{section}.{name}" for section, (cls, _) in TABLES.items()
+                for name, spec in specs_of(cls).items() if spec.kind == "profile"}
 
 # Unknowns and output fields of the formulation.
 FIELD_DIMENSIONS = {
@@ -122,7 +127,10 @@ def _rescaled(scene, convert):
     for key, dim in DIMENSIONS.items():
         section, name = key.split(".")
         value = getattr(getattr(scene, section), name)
-        if value is not None:
+        if key in PROFILE_KEYS and isinstance(value, tuple):  # [[S, v], ...]: S is a length
+            s_factor, v_factor = convert(1.0, LENGTH), convert(1.0, dim)
+            changes.setdefault(section, {})[name] = _checked_profile(key, scaled(value, s_factor, v_factor))
+        elif value is not None:
             changes.setdefault(section, {})[name] = _checked(key, convert(value, dim), value)
     tables = {section: replace(getattr(scene, section), **values)
               for section, values in changes.items()}
@@ -136,6 +144,13 @@ def _rescaled(scene, convert):
         snapshots = _checked("output.snapshots", convert(snapshots, dims[0]), snapshots)
     return replace(scene, load=replace(scene.load, ramp=ramps),
                    output=replace(scene.output, snapshots=snapshots), **tables)
+
+
+def _checked_profile(key, value):
+    """A scaled table whose numbers stayed finite, else a SceneError naming the key."""
+    for row in value:
+        _checked(key, list(row), row)
+    return value
 
 
 def _checked(key, value, original):
