@@ -177,9 +177,10 @@ def _check_edges(s):
         for i, ramp in enumerate(s.ramps):
             name = ramp.get("parameter") if isinstance(ramp, dict) else ramp.parameter
             if name == "ribbon.width":
-                fail(f"load.ramp[{i}].parameter", "ribbon.width cannot be ramped when "
-                     "ribbon.edge_offset_plus or edge_offset_minus is given (W is then only the "
-                     "stiffness scale); ramp a ribbon without edge offsets")
+                given = "edge_offset_plus" if r.edge_offset_plus is not None else "edge_offset_minus"
+                fail(f"ribbon.{given}", f"with edge offsets, W is only the stiffness scale: "
+                     f"load.ramp[{i}] cannot ramp ribbon.width; ramp a ribbon without "
+                     "ribbon.edge_offset_plus and edge_offset_minus")
 
 
 def _width(key, W, r):

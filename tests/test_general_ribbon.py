@@ -47,7 +47,7 @@ def test_bad_general_ribbons_are_refused_before_any_solve(keys, key, text):
 
 def test_general_ribbon_refuses_width_ramp_slope_and_corrected_model():
     ramp = {"ramp": [{"parameter": "ribbon.width", "start": 0.05, "stop": 0.1}]}
-    with pytest.raises(SceneError, match="'load.ramp\\[0\\].parameter'"):
+    with pytest.raises(SceneError, match="'ribbon.edge_offset_plus'.*load.ramp\\[0\\]"):
         scene_from_dict(dict(_ribbon(edge_offset_plus=0.04), load=ramp))
     with pytest.raises(SceneError, match="'mesh.eta_slope'"):
         scene_from_dict(dict(_ribbon(edge_offset_plus=0.04), mesh={"eta_slope": "tanh"}))
