@@ -23,22 +23,9 @@ import dolfinx.fem as fem
 from . import compat, kinematics as kin
 from .scene import ramp_values
 
-__all__ = ["Ends", "reference_quaternion", "reference_centreline", "pin_rows", "START", "END"]
+__all__ = ["Ends", "pin_rows", "START", "END"]
 
 START, END = 1, 2  # facet tags of the two end vertices
-
-
-def reference_quaternion(kappa_g, S):
-    """Quaternion of the planar reference frame: D3 turns about E2 = e_z at rate kappa_g."""
-    return kin.rotation_quaternion((0.0, 0.0, 1.0), kappa_g * S, np.cos, np.sin)
-
-
-def reference_centreline(kappa_g, S):
-    """X(S) of the planar reference configuration [m] (a straight line or a circular arc)."""
-    S = np.asarray(S, dtype=float)
-    if kappa_g == 0.0:
-        return np.stack([S, 0 * S, 0 * S])
-    return np.stack([np.sin(kappa_g * S) / kappa_g, (1 - np.cos(kappa_g * S)) / kappa_g, 0 * S])
 
 
 def pin_rows(q_c, axis):

@@ -26,7 +26,6 @@ import numpy as np
 import ufl
 
 from . import compat, kinematics as kin
-from .ends import reference_quaternion
 
 __all__ = ["set_start", "set_reference_state", "set_frame_state", "project_strains",
            "interpolate_from", "State", "capture_state", "from_state", "mobius_start"]
