@@ -29,6 +29,15 @@ constrained Hessian (fem_ribbon.stability).  Between two points
 At a located bifurcation the branch can be switched: the new branch starts along the critical
 mode φ, with τ = (φ, 0) (exact for a pitchfork; for a transcritical point the hyperplane
 orthogonal to φ still cuts the other branch).
+
+A start the arclength cannot leave is degenerate: a flat, straight strip whose ends are moved
+in a way no nearby flat state can follow has no smooth branch through it (the shape grows like
+a root of t, and J is singular there along the symmetry-breaking modes).  When a first step
+from a flat, straight start fails (from any other start: when every step down to ds_min
+fails), the main branch takes an opening step given by the caller (the load path's
+natural-parameter step, which breaks that symmetry: fem_ribbon.solver.run_load_path) and goes
+on by arclength from the equilibrium it reached.  A branch that stops
+short of its bounds for a failure keeps what it found and says why in `Branch.failure`.
 """
 import dataclasses
 import math
@@ -83,7 +92,7 @@ class BranchPoint:
     negative: int
     eigenvalues: list
     near_zero: int = 0  # eigenvalues within round-off of 0: symmetries (e.g. a ring's sliding)
-    kind: str = "regular"  # start, regular, fold, bifurcation, switch
+    kind: str = "regular"  # start, opening, regular, fold, bifurcation, switch
     observables: dict = dataclasses.field(default_factory=dict)
 
     @property
@@ -118,6 +127,9 @@ class Branch:
     specials: list = dataclasses.field(default_factory=list)
     origin: object = None  # the Special it was switched from
     stop_reason: str = ""
+    # why it stopped short of its bounds and max_points (None if it did not): reason, Newton
+    # iterations and |F| of the last failed corrector, t and index of the point it started from
+    failure: dict = None
 
 
 class Continuation:
@@ -276,12 +288,15 @@ class Continuation:
                     + ("" if point.kind == "regular" else f"  [{point.kind}]"))
 
     # -- a branch ---------------------------------------------------------------------------
-    def follow(self, branch, tau_u, tau_t, start_kind="start", iterations=0):
-        """From the current (converged) state, along τ: points until a bound or max_points."""
+    def follow(self, branch, tau_u, tau_t, start_kind="start", iterations=0, opening=None):
+        """From the current (converged) state, along τ: points until a bound or max_points.
+
+        `opening`, if given, is tried once when no step leaves the start (see `open`)."""
         s = self.s
         step = Stepsize(s.ds, s.ds_min, s.ds_max)
         tau = self.tangent(tau_u, tau_t)
         self._append(branch, self._record(branch, tau[1], iterations, 0.0, start_kind), tau)
+        opening_failed = ""
         while len(branch.points) < s.max_points:
             u0, t0 = branch.states[-1], branch.points[-1].t
             tau0 = branch.tangents[-1]
@@ -295,13 +310,28 @@ class Continuation:
                 ok, why = False, "the tangent turned by more than 60 degrees (a jump)"
             if not ok:
                 self.report(f"  step ds = {step.value:.3g} failed: {why}")
-                if step.cut() is None:
-                    branch.stop_reason = (f"the step fell below ds_min = {s.ds_min:g} "
-                                          f"({why}, |F| = {res:.3e}) at t = {t0:.8g}")
-                    break
-                self.p.set_parameter(t0)
+                self.p.set_parameter(t0)  # the last point stays the state: nothing is lost
                 self.p.set_state(u0)
-                continue
+                # a flat, straight start is left by the opening step at once: if a step fails
+                # there, smaller ones fail alike (no smooth branch passes through it)
+                if opening is not None and len(branch.points) == 1 and (
+                        step.value <= s.ds_min or is_flat_and_straight(self.p.fm)):
+                    opened, why_not = self.open(branch, opening)
+                    opening = None
+                    if opened:
+                        step = Stepsize(s.ds, s.ds_min, s.ds_max)
+                        continue
+                    opening_failed = why_not
+                if step.cut() is not None:
+                    continue
+                stop = (f"the step fell below ds_min = {s.ds_min:g} ({why}, {its} Newton "
+                        f"iterations, |F| = {res:.3e}) at t = {t0:.8g}")
+                if opening_failed:
+                    stop += f"; the opening step (load path) failed too: {opening_failed}"
+                branch.stop_reason = stop
+                branch.failure = {"reason": why, "iterations": its, "residual": float(res),
+                                  "t": t0, "point": len(branch.points) - 1, "ds": step.value}
+                break
             point = self._record(branch, tau[1], its, step.value)
             self._append(branch, point, tau)
             self._inspect(branch)
@@ -314,6 +344,37 @@ class Continuation:
         self.report(f"  branch {branch.number}: {len(branch.points)} points; stopped: "
                     f"{branch.stop_reason}")
         return branch
+
+    def open(self, branch, opening):
+        """The main branch's opening step from a start no arclength step leaves: `opening()`
+        moves the state to an equilibrium further along the load and returns (t, Newton
+        iterations), or (None, why not).  The branch goes on from there, its metric scaled at
+        the new point (the start's rate of change is singular); no fold or bifurcation is
+        looked for between the two points, which no followed arc joins.
+        Returns (whether a point was added, why not)."""
+        u0, t0 = branch.states[-1], branch.points[-1].t
+        self.report("  no arclength step leaves the start: the opening step (load path)")
+        t_open, info = opening()
+        if t_open is None:
+            self.p.set_parameter(t0)
+            self.p.set_state(u0)
+            return False, info
+        self.p.set_parameter(t_open)
+        zero = u0.duplicate()
+        zero.set(0.0)
+        try:
+            self._scale()
+            tau = self.tangent(zero, float(self.s.direction))
+        except LinearSolveError as err:
+            self.p.set_parameter(t0)
+            self.p.set_state(u0)
+            return False, f"at its point t = {t_open:.8g}: {err}"
+        finally:
+            zero.destroy()
+        # its ds is the step in t: no arc was followed
+        point = self._record(branch, tau[1], info, abs(t_open - t0), "opening")
+        self._append(branch, point, tau)
+        return True, ""
 
     def _inspect(self, branch):
         """Classify what happened between the last two points: a fold, a bifurcation."""
@@ -517,6 +578,8 @@ class Continuation:
             ds *= 0.5
         if not ok:
             branch.stop_reason = f"could not leave the bifurcation along its mode: {why}"
+            branch.failure = {"reason": why, "iterations": its, "residual": float(res),
+                              "t": special.t, "point": None, "ds": ds}
             self.report(f"  branch {branch.number}: {branch.stop_reason}")
             return branch
         # the tangent of the new branch is oriented away from the bifurcation point
@@ -529,10 +592,8 @@ class Continuation:
         return branch
 
     # -- the whole run ----------------------------------------------------------------------
-    def run(self):
-        """Follow the main branch from the current state; then the branches asked for."""
-        main = Branch(1)
-        self.branches.append(main)
+    def _scale(self):
+        """w from the branch's rate ‖∂u/∂t‖² at the current state: a first step ds is one in t."""
         zero = self.p.u.duplicate()
         zero.set(0.0)
         self.w = 1.0 if self.weight is not None else 1.0 / self.p.size
@@ -540,7 +601,20 @@ class Continuation:
         rate = self._dot(tau_u, tau_u) / tau_t**2  # ‖∂u/∂t‖²/n
         self.w /= max(1.0, rate)
         tau_u.destroy()
-        self.follow(main, zero, float(self.s.direction))
+        zero.destroy()
+
+    def run(self, opening=None):
+        """Follow the main branch from the current state; then the branches asked for.
+
+        `opening()`, if given, is the main branch's way off a start no arclength step leaves
+        (Continuation.open): it moves the state to an equilibrium further along the load and
+        returns (t, Newton iterations), or (None, why not)."""
+        main = Branch(1)
+        self.branches.append(main)
+        zero = self.p.u.duplicate()
+        zero.set(0.0)
+        self._scale()
+        self.follow(main, zero, float(self.s.direction), opening=opening)
         zero.destroy()
         bifurcations = [sp for sp in self.specials if sp.kind == "bifurcation" and sp.mode is not None]
         for number in self.s.follow:

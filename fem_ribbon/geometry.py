@@ -51,7 +51,10 @@ def transverse_integral(A, V_minus, V_plus, ops=_ops.NUMPY):
     series = 0.0
     for n in range(SERIES_TERMS, 0, -1):  # Horner in A
         series = series * A + (V_plus**n - V_minus**n) / n
-    A_safe = ops.where(small, 1.0, A)  # keeps the unused branch finite
+    # where the series is taken, the closed form (then unused) is evaluated at a stand-in A with
+    # |A V±| = 1/2, finite in every length unit (A = 1 is not: 1 − V+ < 0 for V+ = 4 mm); so
+    # an invalid log below is a point truly outside the domain, 1 − A V± <= 0
+    A_safe = ops.where(small, 0.5 / ops.max(ops.abs(V_plus), ops.abs(V_minus)), A)
     exact = -(ops.log(1.0 - A_safe * V_plus) - ops.log(1.0 - A_safe * V_minus)) / A_safe
     return ops.where(small, series, exact)
 

@@ -27,7 +27,8 @@ from .results.xdmf import XDMFWriter
 from .relaxation import relax
 from .scene import held_taut, ramp_values, snapshot_fractions
 from .starts import capture_state, set_start
-from .solver import LoadStep, NonlinearSolver, SolveFailure, run_load_path, snes_reason_name
+from .solver import (LoadStep, NonlinearSolver, SolveFailure, run_load_path, snes_reason_name,
+                     striction_limit_note)
 from .units import DIMENSIONS, ONE
 from .path_actions import SceneActions
 
@@ -177,9 +178,11 @@ def follow_path(r, actions, say):
     state: (steps, the continuation's record or None, the SolveFailure or None)."""
     try:
         if r.scene.continuation.method == "arclength":
-            steps, continued = follow_branches(r.fm, r.solver, r.sampler, r.fields, r.scene,
-                                               r.out, say)
-            return steps, continued, None
+            steps, continued, failure = follow_branches(r.fm, r.solver, r.sampler, r.fields,
+                                                        r.scene, r.out, say, actions)
+            if failure is not None:
+                say(f"fem_ribbon: FAILED: {failure}")
+            return steps, continued, failure
         return run_load_path(r.fm, r.solver, r.fm.scene, actions, say, stops=r.stops), None, None
     except SolveFailure as err:
         say(f"fem_ribbon: FAILED: {err}")
@@ -206,7 +209,10 @@ def write_outputs(r, steps, failure, start_info, continued, say):
     if r.out:
         _write_files(r, sim, summary, steps, say)
     if steps:
-        say(f"fem_ribbon: {'converged' if summary['converged'] else 'NOT converged'}; energy E = "
+        # a failed run reports its last converged state, which is no answer to the whole load
+        state = ("converged" if summary["converged"] else
+                 f"NOT converged (the last converged state, t = {steps[-1].t:.6g}, is reported)")
+        say(f"fem_ribbon: {state}; energy E = "
             f"{summary['energy']:.10g}, 2E/(stiffness) = {summary['energy_normalized']:.10g}, "
             f"{summary['newton_iterations']} Newton iterations in {len(steps)} step(s), "
             f"solve {summary['wall_time_s']['solve']:.2f} s")
@@ -278,9 +284,14 @@ def ramp_parameter(fm, t):
     return float(np.ravel(values[r.parameter])[i]), values
 
 
-def follow_branches(fm, solver, sampler, fields, scene, out, say):
+def follow_branches(fm, solver, sampler, fields, scene, out, say, actions=None):
     """Pseudo-arclength continuation from t = 0 (fem_ribbon.continuation); returns the main
-    branch as LoadSteps and the continuation's record (branches, specials, files)."""
+    branch as LoadSteps, the continuation's record (branches, specials, files) and a
+    SolveFailure if a branch stopped short of its bounds for a failure (else None).
+
+    A start no arclength step leaves (a flat strip whose ends move as no flat state can follow)
+    is left by the load path's first step, with `actions` (default: a bare PathActions), which
+    breaks the flat start's symmetry as a load path does; the branch goes on from there."""
     from .continuation import Continuation, ContinuationSettings
     from .problem import Problem
     from .results.branch import branch_rows, special_rows
@@ -304,7 +315,7 @@ def follow_branches(fm, solver, sampler, fields, scene, out, say):
                         observe=lambda: point_observables(fm, solver, sampler, names, scene))
     say(f"fem_ribbon: arclength continuation in the load fraction t of "
         f"{', '.join(r.parameter for r in scene.ramps)}")
-    branches = cont.run()
+    branches = cont.run(opening=lambda: _opening_step(fm, solver, scene, actions, say))
     parameter = lambda t: ramp_parameter(fm, t)
     rows, specials = branch_rows(branches, parameter), special_rows(cont.specials, parameter)
     files = {}
@@ -319,12 +330,51 @@ def follow_branches(fm, solver, sampler, fields, scene, out, say):
     problem.set_parameter(main.points[-1].t)  # the state the summary and picture describe
     problem.set_state(main.states[-1])
     record = {"branches": [{"number": b.number, "points": len(b.points),
-                            "stop_reason": b.stop_reason,
+                            "stop_reason": b.stop_reason, "failure": b.failure,
                             "from_bifurcation": (cont.specials.index(b.origin) + 1
                                                  if b.origin is not None else None)}
                            for b in branches],
               "specials": specials, "files": files}
-    return steps, record
+    # the main branch's failure first; a followed branch's (asked for by continuation.follow)
+    # also fails the run, after everything was followed and written
+    failures = [_branch_failure(b, scene) for b in branches]
+    return steps, record, next((f for f in failures if f is not None), None)
+
+
+def _opening_step(fm, solver, scene, actions, say):
+    """The load path's first step from the current state (a natural-parameter step that breaks a
+    flat start's symmetry): (t, Newton iterations), or (None, why not)."""
+    c = scene.continuation
+    t_end = min(1.0 / scene.load.steps, c.t_max)
+    if c.direction < 0 or t_end <= 0.0:
+        return None, "the load path steps towards increasing t only"
+    from .path_actions import PathActions
+    try:
+        path = run_load_path(fm, solver, fm.scene, actions or PathActions(), say, t_end=t_end)
+    except SolveFailure as err:
+        return None, str(err)
+    return path[-1].t, path[-1].iterations
+
+
+def _branch_failure(branch, scene):
+    """A SolveFailure for a branch that stopped short of its bounds for a failure, or None; it
+    names the folds passed (the branch may have turned back) and the striction limit."""
+    f = branch.failure
+    if f is None:
+        return None
+    at = f"point {f['point']}" if f["point"] is not None else "its start"
+    folds = [sp.t for sp in branch.specials if sp.kind == "fold"]
+    last = branch.points[-1].observables if branch.points else {}
+    slope = last.get("max_abs_eta_prime_w", 0.0)
+    note = striction_limit_note(slope)
+    if note and scene.mesh.eta_slope == "direct":
+        note += "; mesh.eta_slope = 'tanh' keeps every iterate inside"
+    return SolveFailure(
+        f"arclength continuation: branch {branch.number} stopped at {at} (t = {f['t']:.8g}) "
+        f"before leaving [{scene.continuation.t_min:g}, {scene.continuation.t_max:g}]: "
+        f"{branch.stop_reason}"
+        + (f"; folds passed at t = {', '.join(f'{t:.8g}' for t in folds)}" if folds else "")
+        + note, reason=f["reason"], step=f["point"], t=f["t"], residual=f["residual"])
 
 
 def _write_branch_outputs(cont, branches, rows, specials, fm, fields, scene, out):

@@ -18,7 +18,7 @@ from .scene import SceneError, held_taut, ramp_values
 from .stepsize import Stepsize
 
 __all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
-           "snes_reason_name"]
+           "snes_reason_name", "striction_limit_note"]
 
 DEFAULT_OPTIONS = {
     "snes_type": "newtonls",
@@ -41,6 +41,14 @@ STRICTION_NEAR = 1e-3
 SYMMETRY_MODES = 3
 # cap of the eta shift mu = |F| of a far iterate, in units of the stiffness (fem_ribbon.units)
 ETA_SHIFT_MAX = 1.0
+
+
+def striction_limit_note(slope):
+    """What a failure says when its last converged state has max |eta' W| = slope near 2."""
+    if slope <= 2.0 * (1.0 - STRICTION_NEAR):
+        return ""
+    return (f"; at the last converged step the striction line is at an edge "
+            f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model")
 
 
 def snes_reason_name(reason):
@@ -244,10 +252,12 @@ class LoadStep:
     observables: dict
 
 
-def run_load_path(formulation, solver, scene, actions=None, report=print, stops=()):
+def run_load_path(formulation, solver, scene, actions=None, report=print, stops=(), t_end=1.0):
     """Step the ramped parameters from start to stop; returns the list of LoadStep.
 
-    The path lands exactly on every load fraction in `stops` (for snapshots).  `actions`
+    The path lands exactly on every load fraction in `stops` (for snapshots) and ends at the
+    load fraction `t_end` (default 1, the ramps' stop; a continuation takes its opening step
+    from a degenerate start this way, fem_ribbon.continuation).  `actions`
     (fem_ribbon.path_actions.PathActions; default: do nothing) is asked, at each step, to
     observe the converged state, to recover a step Newton failed (e.g. by relaxation, from the
     predicted state: True accepts it), to polish a converged state (move it to another
@@ -276,10 +286,10 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
     t, steps, retries, previous = 0.0, [], 0, None
     broken = None  # what break_symmetry did for the step being solved
     converged = formulation.u.x.array.copy()  # restored if the path stops
-    while t < 1.0 - 1e-12:
+    while t < t_end - 1e-12:
         next_grid = (np.floor(t / dt_nominal + 1e-9) + 1.0) * dt_nominal
         dt = step.value
-        t_new = min(1.0, t + dt) if load.adaptive else min(1.0, t + dt, next_grid)
+        t_new = min(t_end, t + dt) if load.adaptive else min(t_end, t + dt, next_grid)
         t_new = min([t_new] + [s for s in stops if s > t + 1e-12])
         values = ramp_values(scene, t_new)
         saved = formulation.u.x.array.copy()
@@ -340,9 +350,7 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
                     + ("; Newton steps were cut back where the striction line would reach an edge "
                        "(|eta' W| -> 2): mesh.eta_slope = 'tanh' keeps every iterate inside"
                        if striction else "")
-                    + (f"; at the last converged step the striction line is at an edge "
-                       f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model"
-                       if slope > 2.0 * (1.0 - STRICTION_NEAR) else "")
+                    + striction_limit_note(slope)
                     + ("; if the path meets a fold here (the load cannot grow further on this "
                        "branch), continuation.method = 'arclength' follows it round"
                        if not striction and slope <= 2.0 * (1.0 - STRICTION_NEAR) else ""),

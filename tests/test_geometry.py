@@ -1,5 +1,6 @@
 """Geometry and energy densities: eq:Energy4 reduces to eq:Energy5 and eq:Energy6."""
 import numpy as np
+import pytest
 
 from fem_ribbon import geometry as g
 from fem_ribbon.energy import ribbon_energy_density
@@ -104,3 +105,15 @@ def test_graded_vertices_crowd_at_centre():
     assert len(v) == 41 and v[0] == 0.0 and np.isclose(v[-1], 2.0) and np.all(h > 0)
     assert h[19] < h[0] / 10 and np.isclose(v[20], 1.0)
     assert graded_vertices(40, 2.0, 1.0, 1.0) is None
+
+
+def test_series_branch_is_quiet_in_any_length_unit():
+    """The closed form is not evaluated outside the domain where the series is used: a flat
+    strip 8 mm wide (V± = ±4) gives no numpy warning; a point truly outside still warns."""
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        I = g.transverse_integral(np.array([0.0, 1e-3]), -4.0, 4.0)
+    assert I[0] == 8.0 and abs(I[1] / 8.0 - 1.0) < 1e-5
+    with pytest.warns(RuntimeWarning):
+        assert np.isnan(g.transverse_integral(np.array([1.0]), -4.0, 4.0)[0])
