@@ -4,7 +4,7 @@ band at W/L = 1/30, error against elements, degree, dofs and wall time.
 For every case and discretisation (degree, and for the Möbius band a graded mesh) and mesh:
 the run once in this process with the JIT cache warm (its JIT time is the cached one), then
 again with simulation.run(reuse=...) (no form built or compiled: the warm solve time).  The
-JIT time with an empty cache is measured once per discretisation in a child process with
+JIT time with an empty cache is measured for one discretisation per case (the scene's degree) in a child process with
 XDG_CACHE_HOME set to an empty folder.  Errors: against the closed form (elastica elliptic
 integrals along the whole path; helix centre-line), or, for the twisted strip's energy and the
 Möbius band's U = 2E/(D W), against the Richardson extrapolation of the finest meshes of one
@@ -66,6 +66,7 @@ class Case:
     truth: str            # "closed form" or "richardson"
     quantity: str         # what the error measures
     reference_disc: str = ""  # the discretisation whose finest meshes give the Richardson value
+    cold_disc: str = "P2"     # the one whose JIT is also timed with an empty cache (~1 min each)
 
 
 CASES = {
@@ -74,7 +75,7 @@ CASES = {
         (Disc("P1", 1, (), (64, 128, 256)), Disc("P2", 2, (), (32, 64, 128)),
          Disc("P3", 3, (), (16, 32, 64), (16, 32))),
         "closed form", "max relative error of P/P_E, Delta/L, w_mid/L over the 12-step path "
-        "(closed form at the computed end rotation)"),
+        "(closed form at the computed end rotation)", cold_disc="P3"),
     "helix": Case(
         "helix", HELIX, (),
         (Disc("P1", 1, (), (16, 32, 64, 128), (16, 32, 64)),
@@ -85,7 +86,7 @@ CASES = {
         "twisted_strip", TWISTED, (),
         (Disc("P1", 1, (), (32, 64, 128, 256)), Disc("P2", 2, (), (16, 32, 64, 128)),
          Disc("P3", 3, (), (16, 32, 64, 128))),
-        "richardson", "relative error of the energy E", "P3"),
+        "richardson", "relative error of the energy E", "P3", "P3"),
     "mobius": Case(
         "mobius", MOBIUS_SCENE, tuple(MOBIUS_QUICK),
         (Disc("P2", 2, (), (64, 128, 256, 512)), Disc("P3", 3, (), (32, 64)),
@@ -291,7 +292,7 @@ def run_case(case, quick, cold):
         meshes = disc.quick if quick else disc.meshes
         if not meshes:
             continue
-        if cold:
+        if cold and disc.label == case.cold_disc:
             jit[disc.label] = cold_jit(case, disc, meshes[0])
         if not quick:  # fills the cache if the forms are new to it
             solve_row(case, disc, meshes[0])
@@ -356,10 +357,15 @@ def main():
     ap.add_argument("--cases", default=None, help="comma list of " + ", ".join(CASES))
     ap.add_argument("--out-dir", default=str(ROOT / "benchmarks" / "results"))
     ap.add_argument("--doc", default=str(ROOT / "docs" / "performance.md"))
+    ap.add_argument("--report-only", action="store_true",
+                    help="only redraw the plots and the document from --out-dir's JSON")
     ap.add_argument("--probe", nargs=3, metavar=("CASE", "DISC", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.probe:
         return probe(args.probe[0], args.probe[1], int(args.probe[2]))
+    if args.report_only:
+        return report(json.loads((Path(args.out_dir) / "speed_error.json").read_text()),
+                      Path(args.out_dir), Path(args.doc))
     from fem_ribbon import compat
     compat.quiet_jit_logs()
     names = args.cases.split(",") if args.cases else (
@@ -381,10 +387,14 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     (out / "speed_error.json").write_text(json.dumps(data, indent=1))
     print("written", out / "speed_error.json")
+    report(data, out, Path(args.doc))
+
+
+def report(data, out, doc):
+    """The plots into `out` and the document `doc` from the record."""
     from speed_error_report import plots, write_doc
-    pngs = plots(data, out)
-    write_doc(data, pngs, Path(args.doc))
-    print("written", args.doc)
+    write_doc(data, plots(data, out), doc)
+    print("written", doc)
 
 
 if __name__ == "__main__":

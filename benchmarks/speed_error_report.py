@@ -34,7 +34,7 @@ def plots(data, out):
         ax.set_xlabel("solve wall time, warm process [s]")
         ax.set_ylabel("error (" + ("closed form" if rec["truth"] == "closed form"
                                    else "vs Richardson") + ")")
-        ax.set_title(f"{name}: {rec['quantity'][:60]}", fontsize=9)
+        ax.set_title(name + (": FE against solve_bvp" if ref else ""), fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()
@@ -117,7 +117,7 @@ def _goals(data):
                 f"{'met' if ok else 'NOT met'}: the cheapest run at that error is "
                 f"{fe['disc']} on {fe['elements']} elements, solve {fe['solve_s']:.2f} s "
                 f"(error {fe['error']:.1e})." if fe else
-                "NOT met: no run measured reaches it") +
+                "NOT met: no run measured reaches it.") +
             (f"  Smallest error measured: {best['disc']} on {best['elements']} elements, "
              f"{best['error']:.1e}, solve {best['solve_s']:.2f} s." if best else "") +
             "  (The errors are against an extrapolated reference; errors far below the spread "
@@ -150,8 +150,8 @@ def write_doc(data, pngs, path):
          "(start, solve, observables; no outputs).  **solve 1st**: the same for the first run "
          "of that mesh (new forms, JIT cache warm).  **JIT cached**: form compilation time of "
          "that first run with a warm disk cache.  **JIT empty cache**: one run in a child "
-         "process with `XDG_CACHE_HOME` an empty folder (once per discretisation; the forms do "
-         "not depend on N).",
+         "process with `XDG_CACHE_HOME` an empty folder (for the scene's own degree only, to keep "
+         "the run short; the forms do not depend on N).",
          "- **error**: against a closed form where there is one (elastica: elliptic integrals; "
          "helix: the uniform helix), else against a **Richardson extrapolation** of the finest "
          "meshes of one discretisation (twisted strip energy, Möbius U), with the rate fitted "
