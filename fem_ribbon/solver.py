@@ -43,6 +43,15 @@ SYMMETRY_MODES = 3
 ETA_SHIFT_MAX = 1.0
 
 
+def twist_indeterminate(scene):
+    """Whether a flat state can carry a twisting moment at no strain: a developable ribbon
+    (eta) with both ends held.  Then M3 = lambda_d is a null pivot of Newton's matrix at every
+    flat state (omega1 = 0: omega3 = eta omega1 vanishes to first order), which a curved
+    centre-line has from rest on (its start frame is not yet the discrete equilibrium, so the
+    first Newton step needs that pivot)."""
+    return (scene.has_eta and sum(e.type != "free" for e in scene.ends.values()) == 2)
+
+
 def snes_reason_name(reason):
     """Name of a SNESConvergedReason code."""
     for name in dir(PETSc.SNES.ConvergedReason):
@@ -122,9 +131,11 @@ class NonlinearSolver:
             merged["snes_type"] = self.fm.slope.snes_type
         # absolute tolerance on the residual, relative to the force scale stiffness / L² [N]
         merged["snes_atol"] = 1e-10 * self.fm.stiffness / self.fm.length**2
-        if held_taut(self.fm.scene):
-            # ends exactly L apart: the axial tension is a null pivot; MUMPS detects it and
-            # takes one of the equilibria (all differ only by that tension)
+        if held_taut(self.fm.scene) or twist_indeterminate(self.fm.scene):
+            # ends exactly L apart: the axial tension is a null pivot; a flat developable strip
+            # held at both ends: its twisting moment M3 = lambda_d (fem_ribbon.formulation,
+            # _multiplier_shift).  MUMPS detects the null pivot and takes one of the
+            # equilibria (all differ only by that tension or moment)
             merged["mat_mumps_icntl_24"] = 1
         merged.update(scene_options)
         for key, value in merged.items():
