@@ -362,7 +362,11 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
                        if retries > 1 else "")
                     + (f" ({solver.last_error})" if solver.last_error else "")
                     + ("; Newton steps were cut back where the striction line would reach an edge "
-                       "(|eta' W| -> 2): mesh.eta_slope = 'tanh' keeps every iterate inside"
+                       + ("(|eta' W| -> 2): mesh.eta_slope = 'tanh' keeps every iterate inside"
+                          if not formulation.general else
+                          "or a generatrix miss one (general ribbon; mesh.eta_slope is for "
+                          "rectangular ones): more load steps, or gentler slopes of the "
+                          "ribbon.geodesic_curvature and edge_offset tables")
                        if striction else "")
                     + (f"; at the last converged step the striction line is at an edge "
                        f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model"
