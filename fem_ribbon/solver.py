@@ -48,8 +48,11 @@ def twist_indeterminate(scene):
     (eta) with both ends held.  Then M3 = lambda_d is a null pivot of Newton's matrix at every
     flat state (omega1 = 0: omega3 = eta omega1 vanishes to first order), which a curved
     centre-line has from rest on (its start frame is not yet the discrete equilibrium, so the
-    first Newton step needs that pivot)."""
-    return (scene.has_eta and sum(e.type != "free" for e in scene.ends.values()) == 2)
+    first Newton step needs that pivot): curved centre-lines only."""
+    # not for a straight strip: there a singular matrix is how a compressed flat strip shows
+    # that it must break its symmetry (run_load_path), which a null-pivot solve would hide
+    return (scene.has_eta and scene.ribbon.geodesic_curvature != 0.0
+            and sum(e.type != "free" for e in scene.ends.values()) == 2)
 
 
 def snes_reason_name(reason):
