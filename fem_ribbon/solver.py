@@ -51,6 +51,18 @@ def striction_limit_note(slope):
             f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model")
 
 
+def twist_indeterminate(scene):
+    """Whether a flat state can carry a twisting moment at no strain: a developable ribbon
+    (eta) with both ends held.  Then M3 = lambda_d is a null pivot of Newton's matrix at every
+    flat state (omega1 = 0: omega3 = eta omega1 vanishes to first order), which a curved
+    centre-line has from rest on (its start frame is not yet the discrete equilibrium, so the
+    first Newton step needs that pivot): curved centre-lines only."""
+    # not for a straight strip: there a singular matrix is how a compressed flat strip shows
+    # that it must break its symmetry (run_load_path), which a null-pivot solve would hide
+    return (scene.has_eta and scene.ribbon.geodesic_curvature != 0.0
+            and sum(e.type != "free" for e in scene.ends.values()) == 2)
+
+
 def snes_reason_name(reason):
     """Name of a SNESConvergedReason code."""
     for name in dir(PETSc.SNES.ConvergedReason):
@@ -130,9 +142,11 @@ class NonlinearSolver:
             merged["snes_type"] = self.fm.slope.snes_type
         # absolute tolerance on the residual, relative to the force scale stiffness / L² [N]
         merged["snes_atol"] = 1e-10 * self.fm.stiffness / self.fm.length**2
-        if held_taut(self.fm.scene):
-            # ends exactly L apart: the axial tension is a null pivot; MUMPS detects it and
-            # takes one of the equilibria (all differ only by that tension)
+        if held_taut(self.fm.scene) or twist_indeterminate(self.fm.scene):
+            # ends exactly L apart: the axial tension is a null pivot; a flat developable strip
+            # held at both ends: its twisting moment M3 = lambda_d (fem_ribbon.formulation,
+            # _multiplier_shift).  MUMPS detects the null pivot and takes one of the
+            # equilibria (all differ only by that tension or moment)
             merged["mat_mumps_icntl_24"] = 1
         merged.update(scene_options)
         for key, value in merged.items():
@@ -361,7 +375,11 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
                        if retries > 1 else "")
                     + (f" ({solver.last_error})" if solver.last_error else "")
                     + ("; Newton steps were cut back where the striction line would reach an edge "
-                       "(|eta' W| -> 2): mesh.eta_slope = 'tanh' keeps every iterate inside"
+                       + ("(|eta' W| -> 2): mesh.eta_slope = 'tanh' keeps every iterate inside"
+                          if not formulation.general else
+                          "or a generatrix miss one (general ribbon; mesh.eta_slope is for "
+                          "rectangular ones): more load steps, or gentler slopes of the "
+                          "ribbon.geodesic_curvature and edge_offset tables")
                        if striction else "")
                     + striction_limit_note(slope)
                     + ("; if the path meets a fold here (the load cannot grow further on this "
