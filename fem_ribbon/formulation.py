@@ -273,6 +273,12 @@ class Formulation:
         half = 0.5 * self.c["ribbon.width"]
         self.edge_offset_forms = tuple(self.profiles.get(n, half) for n in ("w_plus", "w_minus"))
 
+    def current_kappa_g(self):
+        """The annulus's kappa_g now (its Constant, which a ramp moves), dimensionless; the
+        scene's value for a rectangle, None for a table."""
+        c = self.c.get("ribbon.geodesic_curvature")
+        return self.kappa_g if c is None else float(c.value)
+
     def edges(self, eta):
         """(V-, V+) as UFL: eq:rectangular-ribbon, eq:Bounds, or fem_ribbon.edges (general)."""
         if not self.general:

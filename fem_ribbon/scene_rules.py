@@ -17,6 +17,8 @@ __all__ = ["apply", "held_taut", "CLOSED_END"]
 # A ribbon.bending_modulus given beside youngs_modulus and thickness must agree with the D they
 # give to this relative tolerance (a resolved scene written with 12 or more digits does)
 D_AGREES = 1e-12
+# the helical start of an annulus: its omega2 must be kappa_g to this relative tolerance
+HELIX_GEODESIC = 1e-9
 
 def _ratio(key, values, scale, what):
     """Refuse `values` (numbers) whose largest magnitude over `scale` exceeds ROOM."""
@@ -358,7 +360,16 @@ def _check_initial(s):
     if i.shape == "helix" and not any(i.helix_strains):
         fail("initial.helix_strains", "a helix needs non-zero strains")
     if i.shape == "helix" and s.model != "rod" and kg != 0.0:
-        fail("initial.shape", "a helical start needs a straight reference (geodesic_curvature = 0)")
+        # an annulus (a number kappa_g) starts on a helix of its own geodesic curvature: with
+        # omega3 = 0, a cone's circle (demos/annulus); a table has no constant strains to give
+        k = s.ribbon.geodesic_curvature
+        if isinstance(k, tuple) or s.is_general_ribbon:
+            fail("initial.shape", "a helical start needs a straight reference or an annulus "
+                 "(geodesic_curvature a number, no edge offsets)")
+        if not math.isclose(i.helix_strains[1], k, rel_tol=HELIX_GEODESIC, abs_tol=0.0):
+            fail("initial.helix_strains", "omega2 (the second) must be the annulus's "
+                 f"ribbon.geodesic_curvature = {k!r} (the geodesic constraint), got "
+                 f"{i.helix_strains[1]!r}")
     if s.model == "sadowsky_corrected" and i.eta != 0.0:
         fail("initial.eta", f"model 'sadowsky_corrected' has no eta, got {i.eta!r}")
     return s
@@ -488,12 +499,54 @@ def _check_continuation(s):
     return s
 
 
+def _path_range(s):
+    """The load fractions the path visits: [0, 1], or [t_min, t_max] by arclength."""
+    c = s.continuation
+    return (c.t_min, c.t_max) if c.method == "arclength" else (0.0, 1.0)
+
+
+def _check_curvature_ramp(s):
+    """A ramped kappa_g: an annulus (a non-zero number, no edge offsets) whose kappa_g keeps its
+    sign (eq:Bounds is singular at kappa_g = 0, where the edges switch to the rectangle's)
+    and |kappa_g| W / 2 < 1 at every load fraction of the path (with a ramped width too)."""
+    ramps = {r.parameter: (i, r) for i, r in enumerate(s.ramps)}
+    if "ribbon.geodesic_curvature" not in ramps:
+        return s
+    i, ramp = ramps["ribbon.geodesic_curvature"]
+    r = s.ribbon
+    if s.is_general_ribbon or r.geodesic_curvature == 0.0:
+        fail(f"load.ramp[{i}].parameter", "ramps the curvature of an annulus: needs "
+             "ribbon.geodesic_curvature a non-zero number and no edge offsets, got "
+             f"geodesic_curvature = {r.geodesic_curvature!r}"
+             + (" with edge offsets" if s.is_general_ribbon and not isinstance(
+                 r.geodesic_curvature, tuple) else ""))
+    line = lambda rp: (lambda t: rp.start[0] + t * (rp.stop[0] - rp.start[0]))
+    kappa = line(ramp)
+    width = line(ramps["ribbon.width"][1]) if "ribbon.width" in ramps else (lambda t: r.width)
+    t0, t1 = _path_range(s)
+    for t in (t0, t1):
+        if not np.sign(kappa(t)) == np.sign(r.geodesic_curvature):
+            fail(f"load.ramp[{i}].stop", f"kappa_g must keep the sign of ribbon."
+                 f"geodesic_curvature = {r.geodesic_curvature:g} over the path (t in "
+                 f"[{t0:g}, {t1:g}]), got {kappa(t):g} at t = {t:g}")
+    # |kappa_g| W is a quadratic in t: its largest value on [t0, t1] is at an end or the vertex
+    a = (ramp.stop[0] - ramp.start[0]) * (width(1.0) - width(0.0))
+    ts = [t0, t1] + ([] if a == 0.0 else [-(kappa(0.0) * (width(1.0) - width(0.0)) + width(0.0)
+                                            * (ramp.stop[0] - ramp.start[0])) / (2.0 * a)])
+    for t in ts:
+        if t0 <= t <= t1 and not abs(kappa(t)) * width(t) / 2.0 < 1.0:
+            fail(f"load.ramp[{i}].stop", "|kappa_g| W / 2 must stay < 1 (inner edge radius > 0) "
+                 f"over the path (t in [{t0:g}, {t1:g}]), got "
+                 f"{abs(kappa(t)) * width(t) / 2.0:g} at t = {t:g}")
+    return s
+
+
 def apply(s, end_given=()):
     """Every rule in order; `end_given` is the keys of the scene file's [end] table."""
     s = _check_ends(s)
     s = _check_ribbon(s)
     s = _check_closure(s, end_given)
     for rule in (_check_supports, _check_ramps, _check_scales, _check_mesh, _check_initial,
-                 _check_output, _check_continuation, _check_reach):
+                 _check_output, _check_continuation, _check_curvature_ramp, _check_reach):
         s = rule(s)
     return s

@@ -45,8 +45,9 @@ class Ribbon:
     geodesic_curvature: object = param(
         0.0, "κg(S) of the reference centre-line: a number (0: rectangular, else annular, "
         "edges by eq:Bounds) or a table `[[S, κg], ...]`, piecewise linear, S covering [0, L]",
-        "1/m", kind="profile",
-        shown_range="number or table; 1 − κg w+ > 0 and 1 + κg w- > 0 (|κg| W/2 < 1)")
+        "1/m", kind="profile", ramp=True,
+        shown_range="number or table; 1 − κg w+ > 0 and 1 + κg w- > 0 (|κg| W/2 < 1); "
+        "ramped: a non-zero number, the ramp keeping its sign and |κg| W/2 < 1 over the path")
     edge_offset_plus: object = param(
         None, "w+(S): distance of the + edge (towards +D1) from the centre-line, a number or a "
         "table `[[S, w+], ...]`; with either offset set, W is only the stiffness scale D W "

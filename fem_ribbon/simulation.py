@@ -454,6 +454,7 @@ def _reference_samples(fm, S):
     L = fm.scales.length
     s = np.asarray(S, dtype=float) / L
     kg = fm.scene.ribbon.geodesic_curvature if fm.is_ribbon else 0.0
+    kg = kg if fm.general or not fm.is_ribbon else fm.current_kappa_g()  # a ramp moves it
     wp, wm = fm.scene.edge_offsets() if fm.is_ribbon else (0.0, 0.0)
     slopes = (prof.slopes(wp, s), prof.slopes(wm, s), prof.slopes(kg, s) / L**2)
     return prof.values(kg, s) / L, L * prof.values(wp, s), L * prof.values(wm, s), slopes
@@ -485,7 +486,7 @@ def render_state(fm, sampler, fields, path, title, n=None, wait=True):
             kg, wp, wm, slopes = _reference_samples(fm, S)
             Vm, Vp = general_edge_functions(eta, wp, wm, kg, slopes)
         else:
-            Vm, Vp = (L * V for V in edge_functions(eta, W, fm.kappa_g))
+            Vm, Vp = (L * V for V in edge_functions(eta, W, fm.current_kappa_g()))
         if fm.has_eta:
             options.update(n_across=_PICTURE_ACROSS,
                            scalars_name="surface energy density [J/m^2]")

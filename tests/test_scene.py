@@ -119,3 +119,43 @@ def test_readme_key_table_is_the_one_generated_from_the_schema():
     assert table in readme, "README.md's scene-key table is stale: paste `fem-ribbon keys`"
     rows = [line for line in readme.splitlines() if line.startswith("| `")]
     assert len(rows) == table.count("\n| `"), "README.md has scene-key rows the schema lacks"
+
+
+def _annulus_ramp(**over):
+    """A closed annulus whose kappa_g is ramped (demos/annulus), with overrides."""
+    import math
+    d = {"model": "wunderlich",
+         "ribbon": {"length": 2 * math.pi, "width": 0.4, "geodesic_curvature": 1.0},
+         "start": {"type": "clamped"}, "closure": {"closed": True},
+         "load": {"ramp": [{"parameter": "ribbon.geodesic_curvature", "start": 1.0,
+                            "stop": 0.5}]}}
+    for key, value in over.items():
+        table, k = key.split(".", 1)
+        d.setdefault(table, {})[k] = value
+    return d
+
+
+def test_geodesic_curvature_ramp_accepted_on_an_annulus():
+    s = scene_from_dict(_annulus_ramp())
+    assert s.ramps[0].parameter == "ribbon.geodesic_curvature"
+
+
+@pytest.mark.parametrize("over, match", [
+    ({"ribbon.geodesic_curvature": 0.0}, "curvature of an annulus"),
+    ({"load.ramp": [{"parameter": "ribbon.geodesic_curvature", "start": 1.0, "stop": -0.5}]},
+     "keep the sign"),
+    # inside at t = 0 and 1 (0.2, 0.6), outside at t_max = 3 of the arclength path (1.4)
+    ({"load.ramp": [{"parameter": "ribbon.geodesic_curvature", "start": 1.0, "stop": 3.0}],
+      "continuation.method": "arclength", "continuation.t_max": 3.0}, "must stay < 1"),
+])
+def test_geodesic_curvature_ramp_refused(over, match):
+    with pytest.raises(SceneError, match=match):
+        scene_from_dict(_annulus_ramp(**over))
+
+
+def test_helix_start_of_an_annulus_needs_its_geodesic_curvature():
+    d = _annulus_ramp(**{"initial.shape": "helix", "initial.helix_strains": [0.5, 0.9, 0.0]})
+    with pytest.raises(SceneError, match="initial.helix_strains"):
+        scene_from_dict(d)
+    d["initial"]["helix_strains"] = [0.5, 1.0, 0.0]
+    assert scene_from_dict(d).initial.shape == "helix"

@@ -1,0 +1,227 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+# ---
+
+# # Undercurved annuli: the cone, its closed form, and the fold at the flat annulus
+#
+# This demo closes a flat annulus after a sector has been removed (Dias & Audoly,
+# § ssec:overcurvedAnnular) and follows its equilibria by arclength continuation in the
+# sector angle $\alpha$, with the stability of every point.  It shows a ramp of
+# `ribbon.geodesic_curvature` at fixed length (the closure holds at every step), the
+# conical equilibrium checked against its closed form along the whole branch, and the fold
+# of that branch at $\alpha = 0$, where the cone passes through the flat annulus and comes
+# back as its mirror image.
+#
+# ## The problem
+#
+# The reference centre-line is the middle circle of the annulus, of geodesic curvature
+# $\kappa_g$; the strip has width $W$ and bending modulus $D$.  Removing a sector of angle
+# $\alpha > 0$ and joining the cut leaves a closed centre-line of length
+#
+# $$L = \frac{2\pi - \alpha}{\kappa_g}, \qquad \kappa_g L = 2\pi - \alpha .$$
+#
+# With $\Omega = \kappa_g L / 2\pi = 1 - \alpha/2\pi$ the ratio of the natural curvature to
+# that of a circle of length $L$ (Mouthuy et al.'s "overcurvature"), $\alpha > 0$ is
+# $\Omega < 1$: undercurved in that sense (the paper calls it overcurved, reading it as the
+# closed ring being more curved than its natural circle).  The scene keeps $L = 2\pi$ m
+# and ramps $\kappa_g$, so $\alpha = 2\pi - \kappa_g L$ is linear in the load fraction.
+#
+# ## The cone
+#
+# A cone cut by a plane normal to its axis is a circle along which the generatrices are the
+# cone's meridians: perpendicular to the centre-line ($\eta = 0$), and the parallels are
+# lines of curvature, so the geodesic torsion vanishes, $\omega_3 = \eta\,\omega_1 = 0$.  The
+# centre-line is a circle of radius $L/2\pi$: its curvature
+# $\sqrt{\omega_1^2 + \omega_2^2} = 2\pi/L$ with $\omega_2 = \kappa_g$ gives the constant
+#
+# $$\omega_1 = \pm\sqrt{(2\pi/L)^2 - \kappa_g^2}
+#           = \pm\kappa_g\sqrt{\left(\tfrac{2\pi}{2\pi - \alpha}\right)^2 - 1},$$
+#
+# real for $\alpha \ge 0$ only.  Developed, the strip is the annulus; on the cone its
+# normal curvature across the generatrix at a distance $v$ from the centre-line (towards the
+# centre of the annulus) is $\omega_1/(1 - \kappa_g v)$, since the cone's curvature scales
+# like the inverse distance to the apex, which is the developed radius $1/\kappa_g - v$.
+# With the area element $(1 - \kappa_g v)\,dS\,dv$ the bending energy is
+#
+# $$E_{\text{cone}} = \frac{D}{2}\,\omega_1^2\,L \int_{-W/2}^{W/2}\frac{dv}{1 - \kappa_g v}
+#   = \frac{D L\,\omega_1^2}{2\kappa_g}\,
+#     \ln\frac{1 + \kappa_g W/2}{1 - \kappa_g W/2},$$
+#
+# which is Wunderlich's energy (eq:Energy5 with the annular edges eq:Bounds) at
+# $\eta = \eta' = 0$.  The two signs of $\omega_1$ are the cone and its mirror image
+# (apex up or down).  Near $\alpha = 0$, $\omega_1^2 \approx (2\pi/L)^2\,\alpha/\pi$: the
+# branch is a parabola $\alpha \propto \omega_1^2$, so in the plane $(\alpha, \text{shape})$
+# it folds at $\alpha = 0$, at the flat annulus.  For $\alpha < 0$ no cone exists and the
+# flat annulus cannot close either (a planar curve of curvature $\kappa_g$ closes after
+# $2\pi/\kappa_g$ only): the annulus must buckle out of its plane.
+#
+# ## Continuation
+#
+# The scene starts on the exact cone at $\alpha = 0.05$ (a helix of constant strains
+# $(\omega_1, \kappa_g, 0)$, `initial.shape = "helix"`), continues towards $\alpha = 0$
+# (`direction = -1`), and is allowed just past it (`t_min`): the continuation meets the fold
+# there and turns back on the mirror cone, which it follows to $\alpha = 4$.  At every point
+# it counts the negative eigenvalues of the constrained Hessian.
+
+# +
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from fem_ribbon.scene import load_scene
+from fem_ribbon.simulation import picture, run
+
+here = Path(__file__).resolve().parent
+out = Path(os.environ.get("FEM_RIBBON_DEMO_OUT", "out")) / "annulus"
+quick = os.environ.get("FEM_RIBBON_DEMO_QUICK") == "1"
+root = MPI.COMM_WORLD.rank == 0
+
+
+def say(*a):
+    if root:
+        print(*a)
+
+
+scene = load_scene(here / "annulus.toml", sys.argv[1:])
+r = scene.ribbon
+L, W, D = r.length, r.width, r.bending_modulus
+alpha_of = lambda kappa_g: 2.0 * np.pi - np.asarray(kappa_g) * L
+cone_omega1 = lambda kappa_g: np.sqrt((2.0 * np.pi / L) ** 2 - np.asarray(kappa_g) ** 2)
+
+
+def cone_energy(kappa_g):
+    """E of the cone of the closed annulus at kappa_g (the closed form above) [J]."""
+    k = np.asarray(kappa_g)
+    return D * L * cone_omega1(k) ** 2 / (2.0 * k) * np.log((1 + k * W / 2) / (1 - k * W / 2))
+
+
+# the start is the exact cone at the ramp's start
+assert np.isclose(scene.initial.helix_strains[0], cone_omega1(r.geodesic_curvature), rtol=1e-12)
+sim = run(scene, out)
+# -
+
+# ## The cone against its closed form
+#
+# Every point of the branch (both cones, and the points next to the flat annulus) against
+# $E_{\text{cone}}(\alpha)$; the largest relative error, and the count of negative
+# eigenvalues along the branch.
+
+# +
+points = [p for p in sim.summary["continuation"]["points"] if p["branch"] == 1] \
+    if "points" in sim.summary.get("continuation", {}) else None
+if points is None:
+    points = [p for p in json.loads((out / "branch.json").read_text())["points"]
+              if p["branch"] == 1]
+kg = np.array([p["parameter"] for p in points])
+E = np.array([p["energy"] for p in points])
+alpha = alpha_of(kg)
+inside = alpha >= 0.0  # the last point may lie one step past t_min
+E_exact = cone_energy(kg[inside])
+err = np.max(np.abs(E[inside] - E_exact) / E_exact)
+say(f"{len(points)} points, alpha from {alpha.min():.4g} to {alpha.max():.4g}; "
+    f"max |E - E_cone| / E_cone = {err:.2e} ({scene.mesh.elements} elements of degree "
+    f"{scene.mesh.degree})")
+negative = sorted({p["negative"] for p in points})
+say(f"negative eigenvalues along the branch: {negative}")
+assert err < 1e-6 and negative == [0]
+# -
+
+# ## The fold at the flat annulus
+#
+# The continuation locates a fold (a sign change of $dt/ds$) where the cone turns into its
+# mirror image: at $\alpha = 0$, the flat annulus.  No bifurcation is found along the cone
+# (the count of negative eigenvalues stays 0 up to $\alpha = 4$): the branches of buckled
+# shapes for $\alpha < 0$ do not meet it away from $\alpha = 0$.
+
+# +
+specials = sim.summary["continuation"]["specials"]
+folds = [sp for sp in specials if sp["kind"] == "fold"]
+bifurcations = [sp for sp in specials if sp["kind"] == "bifurcation"]
+for sp in folds:
+    say(f"fold at kappa_g = {sp['parameter']:.12f}: alpha = {alpha_of(sp['parameter']):.2e}")
+assert len(folds) == 1 and abs(alpha_of(folds[0]["parameter"])) < 1e-6
+assert not bifurcations
+# -
+
+# ## The shape: constant omega1, eta = 0, a circle of radius L / 2 pi
+#
+# The state left by the run is the last point, on the mirror cone: its strains against the
+# closed form, and its centre-line against the circle.  The number of lobes, half the number of
+# sign changes of $\omega_1$ along $S$, is 0 for the cone.
+
+# +
+last = points[-1]
+S = np.linspace(0.0, L, 4 * scene.mesh.elements, endpoint=False)  # centroid: the centre
+v = sim.sampler.at(S, names=("x", "q", "omega", "eta"))
+omega = np.atleast_2d(v["omega"])
+w1 = cone_omega1(last["parameter"])
+dev = {
+    "omega1": np.max(np.abs(np.abs(omega[:, 0]) - w1)) / w1,
+    "omega2": np.max(np.abs(omega[:, 1] - last["parameter"])) / w1,
+    "omega3": np.max(np.abs(omega[:, 2])) / w1,
+    "eta": np.max(np.abs(v["eta"])),
+}
+x = v["x"]
+radius = np.linalg.norm(x - x.mean(axis=0), axis=1)
+dev["radius"] = np.max(np.abs(radius - L / (2 * np.pi))) / (L / (2 * np.pi))
+lobes = np.count_nonzero(np.diff(np.sign(omega[:, 0])) != 0) // 2
+say(f"alpha = {alpha_of(last['parameter']):.4g}: relative deviations from the cone "
+    + ", ".join(f"{k} {d:.1e}" for k, d in dev.items()) + f"; lobes {lobes}")
+# constant strains are in the discrete space (exact up to rounding); the position, integrated
+# from the degree-2 frame, carries the discretization error
+assert max(dev[k] for k in ("omega1", "omega2", "omega3", "eta")) < 1e-9
+assert dev["radius"] < 1e-4 and lobes == 0
+picture(sim, out / "cone.png")
+# -
+
+# ## Energy against alpha
+#
+# `bifurcation_diagram.png` draws the energy against $\kappa_g$; here against $\alpha$, with
+# the closed form.
+
+# +
+if root:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    a = np.linspace(0.0, alpha.max(), 200)
+    ax.plot(a, cone_energy((2 * np.pi - a) / L), "-", label="cone, closed form")
+    ax.plot(alpha, E, "o", ms=3, label="continuation (stable)")
+    ax.set_xlabel(r"$\alpha$ [rad]")
+    ax.set_ylabel("E [J]")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "energy_vs_alpha.png", dpi=120)
+    print("files:", ", ".join(sorted(sim.files)), "cone.png, energy_vs_alpha.png")
+# -
+
+# ## The overcurved side, alpha < 0
+#
+# For $\alpha < 0$ ($\Omega > 1$) neither the cone nor the flat annulus closes, so the
+# annulus buckles; the buckled branches leave the flat annulus at $\alpha = 0$, like the
+# cones.  To leading order in an amplitude $a$ (our derivation, not the paper's), the strains
+# $\omega_1 = -a\,(2\pi/L)\cos(2\pi n S/L)$, $\omega_2 = \kappa_g$, $\omega_3 = 0$
+# ($\eta = 0$) close the frame when the second-order rotation $\tfrac12\iint \tilde\omega
+# \times \tilde\omega$ cancels $\alpha$:
+#
+# $$\alpha = -\frac{\pi a^2}{2 (n^2 - 1)}, \qquad
+#   E_n \approx (n^2 - 1)\,\frac{2\pi D W c}{L}\,|\alpha|, \quad
+#   c = \frac{1}{\kappa_g W}\ln\frac{1 + \kappa_g W/2}{1 - \kappa_g W/2},$$
+#
+# against $E_{\text{cone}} \approx (2\pi D W c / L)\,\alpha$ on the other side: the two-lobed
+# saddle ($n = 2$, four sign changes of $\omega_1$) is the cheapest, three times the cone's
+# slope.  This agrees with the saddles of Mouthuy et al. (Nat. Commun. 3, 1290, 2012), whose
+# rings "buckle and fold in saddle shapes"; their rings are rods of finite in-plane stiffness
+# that stay planar up to a threshold, so their thresholds are not comparable with the
+# ribbon's, which buckles at $\alpha = 0^-$.  This demo does not compute the lobed branches:
+# Newton from the leading-order shape does not converge in this version (see the issue's
+# report).
