@@ -16,7 +16,7 @@ import numpy as np
 from . import scene_rules
 from .scene_rules import held_taut
 from .schema import SceneError, check, fail, resolve, specs_of
-from .scene_tables import (DEFAULTS, END_DEFAULTS, END_TYPES, MODELS, OBSERVABLES, RAMPABLE,
+from .scene_tables import (AUTO, DEFAULTS, END_DEFAULTS, END_TYPES, MODELS, OBSERVABLES, RAMPABLE,
                            TABLES, End, Ramp, Scene, markdown_table)
 
 __all__ = ["SceneError", "held_taut", "Scene", "End", "Ramp", "load_scene", "read_scene_file",
@@ -29,6 +29,10 @@ def scene_from_dict(given, source="<dict>"):
     """Validate a scene given as a dict (as read from TOML) and resolve its defaults."""
     if not isinstance(given, dict):
         raise SceneError("a scene must be a table")
+    if given.get("model") == AUTO or "model_choice" in given:
+        # the simplest model valid for the scene, with its reason (fem_ribbon.model_choice)
+        from .model_choice import resolve_auto
+        return resolve_auto(given, lambda d: scene_from_dict(d, source))
     known = ["model", *TABLES]
     for key in given:
         if key not in known:

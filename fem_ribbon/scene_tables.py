@@ -16,10 +16,11 @@ import math
 from .schema import markdown_rows, param, plain, specs_of, table, tables_of
 
 __all__ = ["Ribbon", "Rod", "End", "Ramp", "Load", "Mesh", "Closure", "Initial", "Solver",
-           "Output", "Continuation", "Scene", "TABLES", "DEFAULTS", "END_DEFAULTS", "RAMPABLE", "MODELS",
+           "Output", "Continuation", "Scene", "TABLES", "DEFAULTS", "END_DEFAULTS", "RAMPABLE", "MODELS", "AUTO",
            "NO_ETA_MODELS", "END_TYPES", "OBSERVABLES", "markdown_table"]
 
 MODELS = ("sadowsky", "wunderlich", "sadowsky_corrected", "rod")
+AUTO = "auto"  # the `model` value resolved by fem_ribbon.model_choice to one of MODELS
 NO_ETA_MODELS = ("sadowsky_corrected", "rod")  # models without the generatrix slope eta
 END_TYPES = ("clamped", "pinned", "free")
 OBSERVABLES = ("energy", "end_force", "end_moment", "end_position", "end_rotation",
@@ -259,7 +260,11 @@ class Scene:
     model: str = param("wunderlich", "`sadowsky` (eq:Energy6), `wunderlich` (eq:Energy5/"
                        "eq:Energy4), `sadowsky_corrected` (Freddi et al. 2016: (B/2)(κ²+τ²)²/κ² "
                        "for |τ| ≤ |κ|, 2Bτ² beyond, B = D W; no η, finite for pure twist; κg = 0, "
-                       "no natural curvature), `rod`", choices=MODELS)
+                       "no natural curvature), `rod`, or `auto`: the simplest model valid for the "
+                       "scene (fem_ribbon.model_choice: the rod for planar bending about d1, "
+                       "Sadowsky re-solved as Wunderlich if max |η' W| exceeds √(12 ε), "
+                       "Wunderlich otherwise), written with the reason as `model_choice`",
+                       choices=MODELS + (AUTO,))
     ribbon: Ribbon = table(Ribbon, "the ribbon")
     rod: Rod = table(Rod, "the rod")
     start: End = table(End, "the end at S = 0", type="clamped")
@@ -272,6 +277,7 @@ class Scene:
     output: Output = table(Output, "the outputs")
     continuation: Continuation = table(Continuation, "arclength continuation")
     source: str = "<dict>"
+    model_choice: object = None  # model_choice.ModelChoice of a scene given model = "auto"
 
     @property
     def is_ribbon(self):
@@ -327,6 +333,8 @@ class Scene:
         """The resolved scene, ready for JSON: a scene file that validates to this scene."""
         d = plain(self)
         del d["source"]
+        if self.model_choice is None:  # a model given by name: no record
+            del d["model_choice"]
         return d
 
 
