@@ -296,7 +296,7 @@ def assess(fm, sampler):
         slope = _max_abs(fm, fm.derivative(eta) * W)
         ends = {}
         L = sampler.length
-        values = sampler.at(np.array([0.0, L]), names=("eta",))["eta"]
+        values = sampler.at(np.array([0.0, L]), names=("q", "eta"))["eta"]
         for (name, e), v in zip(fm.scene.ends.items(), values):
             if e.type != "free" and not fm.closed:
                 ends[name] = float(v)

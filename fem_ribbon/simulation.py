@@ -28,7 +28,8 @@ from .results.plots import plot_observables, write_table
 from .results.xdmf import XDMFWriter
 from .relaxation import relax
 from .scene import held_taut, ramp_values, snapshot_fractions
-from .starts import capture_state, set_start
+from .starts import capture_state, from_state, interpolate_from, set_start
+from . import model_choice
 from .solver import (LoadStep, NonlinearSolver, SolveFailure, run_load_path, snes_reason_name,
                      striction_limit_note)
 from .units import DIMENSIONS, ONE
@@ -99,7 +100,50 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
         warn_rigid_twist(r.fm)
     if first is not None:
         steps = [first] + list(steps)
-    return write_outputs(r, steps, failure, start_info, continued, say)
+    estimate = model_choice.assess(r.fm, r.sampler) if steps else None
+    why = (model_choice.needs_wunderlich(scene, estimate) if failure is None
+           else _sadowsky_failed(scene, failure))
+    if why:  # model = "auto" tried Sadowsky, which is outside its validity here: Wunderlich
+        say(f"fem_ribbon: {why}: solving again with Wunderlich")
+        if r.writer:
+            r.writer.close()
+        fallback = model_choice.fallback_scene(scene, why)
+        # a Sadowsky state with |eta' W| >= 2 somewhere is outside Wunderlich's domain (its
+        # energy is not finite there): the scene's own start then
+        inside = failure is None and estimate["max_abs_eta_prime_w"] < 2.0
+        if not inside:
+            return run(fallback, out, comm, petsc_options, report)
+        try:
+            return run(fallback, out, comm, petsc_options, report, initial=_warm_start(r))
+        except SolveFailure as err:
+            say(f"fem_ribbon: the warm-started Wunderlich solve failed ({err}): solving again "
+                "from the scene's start")
+            return run(fallback, out, comm, petsc_options, report)
+    return write_outputs(r, steps, failure, start_info, continued, say, estimate)
+
+
+def _sadowsky_failed(scene, failure):
+    """Why an auto scene whose Sadowsky solve failed is tried with Wunderlich, or None."""
+    c = scene.model_choice
+    return f"the Sadowsky solve failed ({failure})" if c is not None and c.check_after else None
+
+
+def _warm_start(r):
+    """An `initial` that starts the Wunderlich re-solve of an auto scene from the Sadowsky run:
+    its final state when the scene has no ramps (the single step then starts next to its
+    answer), else its state at the path's start (t = 0); exact on the same space, else
+    interpolated (fem_ribbon.starts)."""
+    old = r.fm
+    state = r.start_state if old.scene.ramps else capture_state(old)
+
+    def initial(fm):
+        try:
+            from_state(state)(fm)
+        except ValueError:  # another space (e.g. the seam multipliers of a closed band)
+            old.u.x.array[:] = state.array
+            interpolate_from(fm, old)
+        return {"warm_start": "the Sadowsky state" + (" at t = 0" if old.scene.ramps else "")}
+    return initial
 
 
 def prepare(scene, out, comm, petsc_options, initial, say, reuse=None):
@@ -191,12 +235,19 @@ def follow_path(r, actions, say):
         return err.steps, None, err
 
 
-def write_outputs(r, steps, failure, start_info, continued, say):
-    """summary.json, the table, plots and picture of what converged; raises `failure` after."""
+def write_outputs(r, steps, failure, start_info, continued, say, estimate=None):
+    """summary.json, the table, plots and picture of what converged; raises `failure` after.
+    `estimate`: model_choice.assess of the final state (computed here if not given)."""
     scene, fm, files = r.scene, r.fm, r.files
     if r.writer:
         r.writer.close()
     summary = _summary(scene, fm, r.solver, r.sampler, steps, failure, r.jit, r.dofs, r.t_start)
+    if estimate is None and steps:
+        estimate = model_choice.assess(fm, r.sampler)
+    summary["model"] = model_choice.model_record(scene, estimate)
+    say(model_choice.describe(summary["model"]))
+    if fm.comm.rank == 0:
+        model_choice.warn_outside_validity(scene, estimate)
     if start_info:
         summary["start"] = start_info
     if continued:

@@ -231,7 +231,7 @@ def test_pure_twist_closed_form(tmp_path, quiet):
     # outputs: no eta field, the surface drawn with generatrices along d1
     assert "eta" not in sim.fields.functions and "lam_g" in sim.formulation.names
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["converged"] and summary["model"] == "sadowsky_corrected"
+    assert summary["converged"] and summary["model"]["used"] == "sadowsky_corrected"
     assert summary["energy_normalization"] == "2E/(D W)" and "picture_error" not in summary
     assert abs(summary["energy_normalized"] - 2.0 * E_exact / B) < 1e-8 * 2.0 * E_exact / B
     assert (tmp_path / "ribbon.xdmf").exists() and (tmp_path / "ribbon.h5").exists()
