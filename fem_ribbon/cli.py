@@ -83,6 +83,10 @@ def _parser():
         description=_text("Solve a scene file along its load path (or by arclength "
                           "continuation) and write summary.json, table.csv, ribbon.xdmf/.h5 "
                           "and ribbon.png into --out.",
+                          "--set model=auto (or model = \"auto\" in the file) picks the "
+                          "simplest model valid for the scene (rod, Sadowsky checked after the "
+                          "solve, Wunderlich) and reports why, and what the other model would "
+                          "change, in summary.json's model record.",
                           "Exit code 0: converged; 1: a step failed (what converged is kept, "
                           "the reason is in summary.json); 2: invalid scene."),
         epilog=_text("example:\n"
@@ -97,7 +101,8 @@ def _parser():
         "check", formatter_class=_FORMAT,
         help="validate a scene and print it with every default resolved",
         description=_text("Validate a scene file (with any --set overrides) without solving "
-                          "it, and print it as JSON with every default resolved.",
+                          "it, and print it as JSON with every default resolved (model = "
+                          "\"auto\" resolved to a model, with model_choice saying why).",
                           "Exit code 2, naming the offending key on stderr, if it is "
                           "invalid."),
         epilog=_text("example:\n  fem-ribbon check demos/helix/helix.toml --set ribbon.width=0.1"))

@@ -358,8 +358,7 @@ def describe(record):
         rel = est["relative_energy_change"]
         line += (f"; model {est['other_model']} would change the energy by "
                  f"{est['energy_change']:.4g} J" + (f" ({rel:.3g} relative)" if rel is not None
-                                                    else "") + f", {est['order'].split(':')[0]} "
-                 "estimate")
+                                                    else "") + f" ({est['order'].split(':')[0]})")
     if est and "max_abs_eta_prime_w" in est:
         line += f"; max |eta' W| = {est['max_abs_eta_prime_w']:.4g}"
     return line
