@@ -31,7 +31,6 @@ import logging
 import math
 
 import numpy as np
-import ufl
 from mpi4py import MPI
 
 import basix

@@ -161,6 +161,9 @@ def _ramp_scene(parameter):
         d[section]["eta"] = 0.0
     if parameter == "ribbon.width":
         start, stop = 0.1, 0.2
+    if parameter == "ribbon.geodesic_curvature":  # an annulus, its curvature keeping its sign
+        d["ribbon"]["geodesic_curvature"] = 1.0
+        start, stop = 1.0, 1.5
     if section == "closure":  # closure.twist: a closed rod
         d.update(model="rod", closure={"closed": True, "half_turns": 2})
     d["load"] = {"steps": 2, "ramp": [{"parameter": parameter, "start": start, "stop": stop}]}
