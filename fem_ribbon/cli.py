@@ -175,6 +175,9 @@ def main(argv=None):
     if args.command == "keys":
         print(markdown_table(), end="")
         return 0
+    if args.command in ("run", "demo", "sweep"):  # the library logs; the command prints it
+        from . import logs
+        logs.configure()
     if args.command == "sweep":
         return _sweep(args, petsc)
     try:

@@ -40,14 +40,18 @@ on by arclength from the equilibrium it reached.  A branch that stops
 short of its bounds for a failure keeps what it found and says why in `Branch.failure`.
 """
 import dataclasses
+import logging
 import math
 
 import numpy as np
 from scipy.optimize import brentq
 
+from . import logs
 from .problem import NULL_PIVOT, LinearSolveError, Problem
 from .stepsize import Stepsize
 from .stability import EIGENVALUES, PRIMAL_FIELDS, is_flat_and_straight, stability_record
+
+log = logging.getLogger(__name__)
 
 __all__ = ["BranchPoint", "Branch", "Special", "Continuation", "ContinuationSettings"]
 
@@ -134,15 +138,14 @@ class Branch:
 
 class Continuation:
     """Follows branches of a Problem; `observe()` gives a point's observables, `to_user(t)` the
-    parameter in the user's units, `report` prints."""
+    parameter in the user's units; it logs on fem_ribbon.continuation."""
 
     def __init__(self, problem: Problem, settings: ContinuationSettings, observe=None,
-                 energy=None, report=print, hold_eta_when_flat=True):
+                 energy=None, hold_eta_when_flat=True):
         self.p = problem
         self.s = settings
         self.observe = observe or (lambda: {})
         self.energy = energy or (lambda: 0.0)
-        self.report = report
         self.hold_eta_when_flat = hold_eta_when_flat
         self.w, self.weight = 1.0 / problem.size, None  # the scale (set in run) and the dofs
         if settings.metric == "primal":
@@ -282,10 +285,11 @@ class Continuation:
         branch.points.append(point)
         branch.states.append(self.p.state())
         branch.tangents.append((tau[0].copy(), tau[1]))
-        self.report(f"  branch {branch.number} point {point.index:3d}  t = {point.t:.8g}  "
-                    f"Newton {point.iterations:2d}  ds = {point.ds:.3g}  negative "
-                    f"{point.negative}  E = {point.energy:.8g}"
-                    + ("" if point.kind == "regular" else f"  [{point.kind}]"))
+        log.info(f"  branch {branch.number} point {point.index:3d}  t = {point.t:.8g}  "
+                 f"Newton {point.iterations:2d}  ds = {point.ds:.3g}  negative "
+                 f"{point.negative}  E = {point.energy:.8g}"
+                 + ("" if point.kind == "regular" else f"  [{point.kind}]"),
+                 extra=logs.progress(point.index, self.s.max_points))
 
     # -- a branch ---------------------------------------------------------------------------
     def follow(self, branch, tau_u, tau_t, start_kind="start", iterations=0, opening=None):
@@ -309,7 +313,7 @@ class Continuation:
             if ok and self._dot(tau[0], tau0[0]) + tau[1] * tau0[1] < MIN_TANGENT_COSINE:
                 ok, why = False, "the tangent turned by more than 60 degrees (a jump)"
             if not ok:
-                self.report(f"  step ds = {step.value:.3g} failed: {why}")
+                log.info(f"  step ds = {step.value:.3g} failed: {why}")
                 self.p.set_parameter(t0)  # the last point stays the state: nothing is lost
                 self.p.set_state(u0)
                 # a flat, straight start is left by the opening step at once: if a step fails
@@ -341,8 +345,8 @@ class Continuation:
             step.grow(its)
         else:
             branch.stop_reason = f"max_points = {s.max_points} reached"
-        self.report(f"  branch {branch.number}: {len(branch.points)} points; stopped: "
-                    f"{branch.stop_reason}")
+        log.info(f"  branch {branch.number}: {len(branch.points)} points; stopped: "
+                 f"{branch.stop_reason}")
         return branch
 
     def open(self, branch, opening):
@@ -353,7 +357,7 @@ class Continuation:
         looked for between the two points, which no followed arc joins.
         Returns (whether a point was added, why not)."""
         u0, t0 = branch.states[-1], branch.points[-1].t
-        self.report("  no arclength step leaves the start: the opening step (load path)")
+        log.info("  no arclength step leaves the start: the opening step (load path)")
         t_open, info = opening()
         if t_open is None:
             self.p.set_parameter(t0)
@@ -405,9 +409,9 @@ class Continuation:
             return
         branch.specials.append(special)
         self.specials.append(special)
-        self.report(f"  {special.kind} {len(self.specials)} at t = {special.t:.12g} "
-                    f"(± {special.t_error:.1e}), negative eigenvalues {special.negative_before} "
-                    f"-> {special.negative_after}")
+        log.info(f"  {special.kind} {len(self.specials)} at t = {special.t:.12g} "
+                 f"(± {special.t_error:.1e}), negative eigenvalues {special.negative_before} "
+                 f"-> {special.negative_after}")
 
     # -- folds ------------------------------------------------------------------------------
     def locate_fold(self, branch):
@@ -429,7 +433,7 @@ class Continuation:
                         full_output=False)
             tangent_t(ds)
         except (LinearSolveError, ValueError) as err:
-            self.report(f"  fold between points {i} and {i + 1} not located: {err}")
+            log.info(f"  fold between points {i} and {i + 1} not located: {err}")
             return Special("fold", branch.number, (i, i + 1), 0.5 * (a.t + b.t), abs(b.t - a.t),
                            a.negative, b.negative)
         sp = Special("fold", branch.number, (i, i + 1), self.p.t, 0.0, a.negative, b.negative,
@@ -451,8 +455,8 @@ class Continuation:
         if lo == hi or fold.arc is None:
             why = ("the count does not change across the fold: two eigenvalues cross in this "
                    "step" if lo == hi else "the fold itself was not located")
-            self.report(f"  bifurcation beside the fold between points {i} and {i + 1} not "
-                        f"located: {why}")
+            log.info(f"  bifurcation beside the fold between points {i} and {i + 1} not "
+                     f"located: {why}")
             return []
         z = min(a.near_zero, b.near_zero)
 
@@ -475,8 +479,8 @@ class Continuation:
                              maxiter=100)
                 value(s_j, j)
             except (LinearSolveError, ValueError) as err:
-                self.report(f"  bifurcation beside the fold between points {i} and {i + 1} "
-                            f"not located: {err}")
+                log.info(f"  bifurcation beside the fold between points {i} and {i + 1} "
+                         f"not located: {err}")
                 continue
             if abs(s_j - fold.arc) <= FOLD_SEPARATION * b.ds:
                 continue  # the fold's own eigenvalue
@@ -549,7 +553,7 @@ class Continuation:
                                   maxiter=100, full_output=True)
             eigenvalue(t_star)
         except (LinearSolveError, ValueError) as err:
-            self.report(f"  bifurcation between points {i} and {i + 1} not located: {err}")
+            log.info(f"  bifurcation between points {i} and {i + 1} not located: {err}")
             return Special("bifurcation", branch.number, (i, i + 1), 0.5 * (a.t + b.t),
                            abs(b.t - a.t), a.negative, b.negative)
         finally:
@@ -580,7 +584,7 @@ class Continuation:
             branch.stop_reason = f"could not leave the bifurcation along its mode: {why}"
             branch.failure = {"reason": why, "iterations": its, "residual": float(res),
                               "t": special.t, "point": None, "ds": ds}
-            self.report(f"  branch {branch.number}: {branch.stop_reason}")
+            log.info(f"  branch {branch.number}: {branch.stop_reason}")
             return branch
         # the tangent of the new branch is oriented away from the bifurcation point
         offset = self.p.state()
@@ -619,7 +623,7 @@ class Continuation:
         bifurcations = [sp for sp in self.specials if sp.kind == "bifurcation" and sp.mode is not None]
         for number in self.s.follow:
             if number > len(bifurcations):
-                self.report(f"  follow = {number}: only {len(bifurcations)} bifurcation(s) located")
+                log.info(f"  follow = {number}: only {len(bifurcations)} bifurcation(s) located")
                 continue
             self.switch(bifurcations[number - 1])
         return self.branches

@@ -9,7 +9,8 @@ record a second time: "fem_ribbon" stops propagation).
 
 Under MPI the console passes INFO and below on rank 0 of COMM_WORLD only, one copy of each
 line, except records logged with `extra=ANY_RANK` (a sweep's cases finish on every rank);
-warnings and errors pass from every rank, tagged "[rank r]" when there are several.
+warnings and errors pass from every rank, tagged "[rank r]" when there are several, except
+those logged with `extra=ONCE` (a collective failure, which every rank logs alike).
 
 A record logged with `extra=progress(done, total)` is one step of a run (a load step, a
 continuation point, a sweep case): on a terminal (stderr a TTY) it rewrites one status line in
@@ -20,11 +21,12 @@ import logging
 import shutil
 import sys
 
-__all__ = ["ROOT", "ANY_RANK", "RankFilter", "Console", "Progress", "configure", "quiet",
+__all__ = ["ROOT", "ANY_RANK", "ONCE", "RankFilter", "Console", "Progress", "configure", "quiet",
            "capture", "progress"]
 
 ROOT = "fem_ribbon"
 ANY_RANK = {"any_rank": True}  # extra= of a record every rank prints (not only rank 0)
+ONCE = {"once": True}  # extra= of a warning or error every rank logs alike: rank 0 prints it
 
 
 def progress(done, total, any_rank=False):
@@ -39,7 +41,8 @@ def _world():
 
 class RankFilter(logging.Filter):
     """Passes INFO and below on rank 0 only (or with extra=ANY_RANK); warnings and errors on
-    every rank, with the rank in record.rank_tag when there are several ranks."""
+    every rank (but extra=ONCE: a collective failure), with the rank in record.rank_tag when
+    there are several ranks."""
 
     def __init__(self, comm=None):
         super().__init__()
@@ -47,7 +50,7 @@ class RankFilter(logging.Filter):
         self.rank, self.size = comm.rank, comm.size
 
     def filter(self, record):
-        if record.levelno >= logging.WARNING:
+        if record.levelno >= logging.WARNING and not getattr(record, "once", False):
             record.rank_tag = f"[rank {self.rank}] " if self.size > 1 else ""
             return True
         return self.rank == 0 or getattr(record, "any_rank", False)

@@ -10,6 +10,8 @@ state, and the critical modes of the last symmetric state.
 import numpy as np
 from mpi4py import MPI
 
+from . import logs
+
 __all__ = ["PathActions", "SceneActions"]
 
 
@@ -53,8 +55,8 @@ class SceneActions(PathActions):
     """The actions of a scene's run (fem_ribbon.simulation): observables and stability per
     step, saddles left, symmetry broken, relaxation after a failure, XDMF and snapshots."""
 
-    def __init__(self, run, say):
-        self.run, self.say = run, say
+    def __init__(self, run):
+        self.run = run
         scene, fm = run.scene, run.fm
         self.stability = scene.output.stability
         self.can_recover = scene.load.relax
@@ -71,8 +73,8 @@ class SceneActions(PathActions):
     def recover(self):
         from .relaxation import relax
         r = self.run
-        return relax(r.fm, r.solver, r.sampler.potential, nu_start=1e2,
-                     report=lambda *a: None).converged
+        with logs.quiet():
+            return relax(r.fm, r.solver, r.sampler.potential, nu_start=1e2).converged
 
     def polish(self):
         """Leave a saddle along its unstable mode: every band reported is a local minimum.
@@ -85,7 +87,7 @@ class SceneActions(PathActions):
         r = self.run
         if not (self.stability or is_flat_and_straight(r.fm)):
             return False
-        self.saddles_left, self.eigenvalues = leave_saddles(r.solver, r.sampler.potential, self.say,
+        self.saddles_left, self.eigenvalues = leave_saddles(r.solver, r.sampler.potential,
                                                             invariant=self._linking())
         return any(d["escaped"] for d in self.saddles_left)
 
@@ -127,5 +129,5 @@ class SceneActions(PathActions):
             r.writer.write(self.written + 1.0)
         self.written += 1
         if r.out and any(abs(t - s) < 1e-9 for s in self._stops):
-            obs["snapshot"] = _snapshot(r.scene, r.fm, r.sampler, r.fields, values, r.out, self.say)
+            obs["snapshot"] = _snapshot(r.scene, r.fm, r.sampler, r.fields, values, r.out)
         return obs

@@ -11,7 +11,11 @@ nu is halved after easy steps and doubled after failures; when it is small the l
 nu = 0 must converge, and its result is an equilibrium of the scene itself.
 """
 import dataclasses
+import logging
 
+from . import logs
+
+log = logging.getLogger(__name__)
 
 __all__ = ["RelaxationResult", "escape_saddle", "relax"]
 
@@ -39,7 +43,7 @@ NU_ESCAPE = 1.0e2  # viscosity that starts a descent from a saddle (no eigenvalu
 
 
 def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps=600,
-          report=print, done=None):
+          done=None):
     """Descend from the current state to an equilibrium; `energy()` returns E [J].
 
     `done`, if given, is a test of a state (e.g. "below the saddle we left"): once the
@@ -54,7 +58,7 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
     nu_c.value = 0.0
     if solver.is_equilibrium():  # the viscous flow does not move an equilibrium (e.g. a
         msg = "the start is already an equilibrium"  # state taken from another run)
-        report("fem_ribbon: " + msg)
+        log.info("fem_ribbon: " + msg)
         return RelaxationResult(True, 0, 0, e0, e0, msg)
     try:
         while steps < max_steps and nu > nu_stop:
@@ -81,8 +85,8 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
                 gap *= 2
                 next_try = steps + gap
             if steps % 20 == 0:
-                report(f"  relaxation step {steps}: nu = {nu:.3g}, E = {energy():.10g}, "
-                       f"Newton {its}, residual {res:.2e}")
+                log.info(f"  relaxation step {steps}: nu = {nu:.3g}, E = {energy():.10g}, "
+                         f"Newton {its}, residual {res:.2e}")
         nu_c.value = 0.0
         saved = fm.u.x.array.copy()
         ok, its, res, reason = solver.solve()
@@ -93,7 +97,7 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
                f"did not converge (SNES reason {reason}, residual {res:.3e})")
     finally:
         nu_c.value = 0.0
-    report("fem_ribbon: " + msg)
+    log.info("fem_ribbon: " + msg)
     return RelaxationResult(bool(ok), steps, failed, e0, energy(), msg)
 
 
@@ -132,8 +136,8 @@ def _two_sided(fm, energy, u0, step):
     return abs(e[0] - e[1]) > SYMMETRIC_SIDES * max(abs(e[0]), abs(e[1]))
 
 
-def escape_saddle(formulation, solver, energy, mode, amplitudes=(0.1, 1.0), report=print,
-                  eigenvalue=None, invariant=None):
+def escape_saddle(formulation, solver, energy, mode, amplitudes=(0.1, 1.0), eigenvalue=None,
+                  invariant=None):
     """From a saddle, relax from u ± a·mode (a negative mode of the constrained Hessian, unit
     norm over the dofs) and keep the lower of the converged ends, for each amplitude a in turn
     until one ends below the saddle.
@@ -165,8 +169,9 @@ def escape_saddle(formulation, solver, energy, mode, amplitudes=(0.1, 1.0), repo
     for amplitude in amplitudes:
         for sign in (1.0, -1.0) if _two_sided(fm, energy, u0, amplitude * mode) else (1.0,):
             fm.u.x.array[:] = u0 + sign * amplitude * mode
-            result = relax(fm, solver, energy, nu_start=nu_start, report=lambda *a: None,
-                           done=lambda: energy() < e_saddle - 1e-9 * abs(e_saddle))
+            with logs.quiet():
+                result = relax(fm, solver, energy, nu_start=nu_start,
+                               done=lambda: energy() < e_saddle - 1e-9 * abs(e_saddle))
             # the + side unless the - side is lower beyond round-off: a symmetric pair of
             # branches must not be chosen by the last digit
             same = invariant is None or abs(invariant() - inv_saddle) < INVARIANT_CHANGE
@@ -175,11 +180,11 @@ def escape_saddle(formulation, solver, energy, mode, amplitudes=(0.1, 1.0), repo
                 best = (result.energy_end, sign, amplitude, fm.u.x.array.copy())
         if best is not None and best[0] < e_saddle - 1e-9 * abs(e_saddle):
             fm.u.x.array[:] = best[3]
-            report(f"fem_ribbon: left the saddle along its unstable mode: potential "
-                   f"E {e_saddle:.10g} -> {best[0]:.10g}")
+            log.info(f"fem_ribbon: left the saddle along its unstable mode: potential "
+                     f"E {e_saddle:.10g} -> {best[0]:.10g}")
             return {"escaped": True, "energy_saddle": e_saddle, "energy": best[0],
                     "side": best[1], "amplitude": best[2]}
     fm.u.x.array[:] = u0
-    report("fem_ribbon: the relaxations along the unstable mode came back to the saddle "
-           "or did not converge; the saddle is kept (and reported)")
+    log.info("fem_ribbon: the relaxations along the unstable mode came back to the saddle "
+             "or did not converge; the saddle is kept (and reported)")
     return {"escaped": False, "energy_saddle": e_saddle}

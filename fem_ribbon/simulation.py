@@ -8,13 +8,14 @@ each step (observables, stability, saddles, symmetry breaking, relaxation) is
 fem_ribbon.path_actions.SceneActions.
 """
 import dataclasses
+import logging
 import time
 from pathlib import Path
 
 import numpy as np
 from mpi4py import MPI
 
-from . import compat
+from . import compat, logs
 from .diagnostics import warn_rigid_twist
 from .formulation import Formulation
 from . import profile as prof
@@ -34,6 +35,8 @@ from .solver import (LoadStep, NonlinearSolver, SolveFailure, run_load_path, sne
 from .units import DIMENSIONS, ONE
 from .path_actions import SceneActions
 
+log = logging.getLogger(__name__)
+
 __all__ = ["Simulation", "Run", "run", "prepare", "relax_start", "follow_path", "write_outputs",
            "follow_branches", "point_observables", "ramp_parameter"]
 
@@ -49,10 +52,6 @@ class Simulation:
     steps: list
     files: dict
     start_state: object = None  # starts.State of the (relaxed) start: another run's start
-
-
-def _say(comm, report):
-    return (lambda *a: report(*a)) if comm.rank == 0 else (lambda *a: None)
 
 
 @dataclasses.dataclass
@@ -74,8 +73,7 @@ class Run:
     start_state: object = None  # starts.State after relax_start
 
 
-def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, initial=None,
-        reuse=None):
+def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, initial=None, reuse=None):
     """Solve a scene along its load path and write the results into `out` (if given).
 
     `initial`, if given, is called with the Formulation to set the starting state (default:
@@ -87,22 +85,21 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, report=print, 
     Raises SolveFailure after writing what converged, with `.simulation` attached.
     """
     compat.quiet_jit_logs()
-    say = _say(comm, report)
-    r, start_info = prepare(scene, out, comm, petsc_options, initial, say, reuse)
-    actions = SceneActions(r, say)
-    first, failure = relax_start(r, actions, start_info, say)
+    r, start_info = prepare(scene, out, comm, petsc_options, initial, reuse)
+    actions = SceneActions(r)
+    first, failure = relax_start(r, actions, start_info)
     steps, continued = [], None
     if failure is None:
         r.start_state = capture_state(r.fm)
-        steps, continued, failure = follow_path(r, actions, say)
+        steps, continued, failure = follow_path(r, actions)
     if failure is None:  # a converged answer the model gives but the user may not mean
         warn_rigid_twist(r.fm)
     if first is not None:
         steps = [first] + list(steps)
-    return write_outputs(r, steps, failure, start_info, continued, say)
+    return write_outputs(r, steps, failure, start_info, continued)
 
 
-def prepare(scene, out, comm, petsc_options, initial, say, reuse=None):
+def prepare(scene, out, comm, petsc_options, initial, reuse=None):
     """The formulation, its start, the solver and the output writers: (Run, start_info)."""
     t_start = time.perf_counter()
     reused = _reusable(reuse, scene, comm, petsc_options)
@@ -119,10 +116,10 @@ def prepare(scene, out, comm, petsc_options, initial, say, reuse=None):
         fields = OutputFields(fm)
         jit = solver.jit_time + (time.perf_counter() - t_jit)
     dofs = fm.W.dofmap.index_map.size_global * fm.W.dofmap.index_map_bs
-    say(f"fem_ribbon: model {scene.model}, {scene.mesh.elements} elements of degree "
-        f"{fm.degree}, {dofs} dofs, {len(scene.ramps)} ramped parameter(s) in "
-        f"{scene.load.steps} step(s), {comm.size} MPI rank(s); forms compiled in "
-        f"{jit:.2f} s")
+    log.info(f"fem_ribbon: model {scene.model}, {scene.mesh.elements} elements of degree "
+             f"{fm.degree}, {dofs} dofs, {len(scene.ramps)} ramped parameter(s) in "
+             f"{scene.load.steps} step(s), {comm.size} MPI rank(s); forms compiled in "
+             f"{jit:.2f} s")
     files, writer = {}, None
     out = Path(out) if out else None
     if out:
@@ -151,7 +148,7 @@ def _reusable(previous, scene, comm, petsc_options):
     return fm, solver, previous.sampler, previous.fields
 
 
-def relax_start(r, actions, start_info, say):
+def relax_start(r, actions, start_info):
     """With initial.relax, relax the start to an equilibrium of t = 0 and record it as step 0:
     (the LoadStep or None, the SolveFailure or None)."""
     if not r.scene.initial.relax:
@@ -159,7 +156,7 @@ def relax_start(r, actions, start_info, say):
     fm = r.fm
     values = ramp_values(fm.scene, 0.0)
     fm.set_boundary_values(values)
-    relaxation = relax(fm, r.solver, r.sampler.potential, report=say)
+    relaxation = relax(fm, r.solver, r.sampler.potential)
     start_info["relaxation"] = dataclasses.asdict(relaxation)
     if not relaxation.converged:
         failure = SolveFailure("the relaxation of the start did not reach an equilibrium: "
@@ -175,23 +172,23 @@ def relax_start(r, actions, start_info, say):
                     actions.observe(values, 0.0)), None
 
 
-def follow_path(r, actions, say):
+def follow_path(r, actions):
     """The load path (natural-parameter steps) or the arclength branches, from the current
     state: (steps, the continuation's record or None, the SolveFailure or None)."""
     try:
         if r.scene.continuation.method == "arclength":
             steps, continued, failure = follow_branches(r.fm, r.solver, r.sampler, r.fields,
-                                                        r.scene, r.out, say, actions)
+                                                        r.scene, r.out, actions)
             if failure is not None:
-                say(f"fem_ribbon: FAILED: {failure}")
+                log.error(f"fem_ribbon: FAILED: {failure}", extra=logs.ONCE)
             return steps, continued, failure
-        return run_load_path(r.fm, r.solver, r.fm.scene, actions, say, stops=r.stops), None, None
+        return run_load_path(r.fm, r.solver, r.fm.scene, actions, stops=r.stops), None, None
     except SolveFailure as err:
-        say(f"fem_ribbon: FAILED: {err}")
+        log.error(f"fem_ribbon: FAILED: {err}", extra=logs.ONCE)
         return err.steps, None, err
 
 
-def write_outputs(r, steps, failure, start_info, continued, say):
+def write_outputs(r, steps, failure, start_info, continued):
     """summary.json, the table, plots and picture of what converged; raises `failure` after."""
     scene, fm, files = r.scene, r.fm, r.files
     if r.writer:
@@ -205,30 +202,30 @@ def write_outputs(r, steps, failure, start_info, continued, say):
     if scene.output.stability and steps and "negative" in steps[-1].observables:
         summary["stability"] = {k: steps[-1].observables[k] for k in _STABILITY_KEYS
                                 if k in steps[-1].observables}
-        say(f"fem_ribbon: constrained Hessian: {summary['stability']['negative']} negative of "
-            f"the lowest {len(summary['stability']['lowest_eigenvalues'])} eigenvalues")
+        log.info(f"fem_ribbon: constrained Hessian: {summary['stability']['negative']} negative of "
+                 f"the lowest {len(summary['stability']['lowest_eigenvalues'])} eigenvalues")
     sim = Simulation(summary, fm, r.solver, r.sampler, r.fields, steps, files, r.start_state)
     if r.out:
-        _write_files(r, sim, summary, steps, say)
+        _write_files(r, sim, summary, steps)
     if steps:
         # a failed run reports its last converged state, which is no answer to the whole load
         state = ("converged" if summary["converged"] else
                  f"NOT converged (the last converged state, t = {steps[-1].t:.6g}, is reported)")
-        say(f"fem_ribbon: {state}; energy E = "
-            f"{summary['energy']:.10g}, 2E/(stiffness) = {summary['energy_normalized']:.10g}, "
-            f"{summary['newton_iterations']} Newton iterations in {len(steps)} step(s), "
-            f"solve {summary['wall_time_s']['solve']:.2f} s")
+        log.info(f"fem_ribbon: {state}; energy E = "
+                 f"{summary['energy']:.10g}, 2E/(stiffness) = {summary['energy_normalized']:.10g}, "
+                 f"{summary['newton_iterations']} Newton iterations in {len(steps)} step(s), "
+                 f"solve {summary['wall_time_s']['solve']:.2f} s")
     else:
-        say("fem_ribbon: NOT converged: no load step converged, so there is no state to report")
+        log.info("fem_ribbon: NOT converged: no load step converged, so there is no state to report")
     for kind, path in files.items():
-        say(f"  {kind:8s} {path}")
+        log.info(f"  {kind:8s} {path}")
     if failure:
         failure.simulation = sim
         raise failure
     return sim
 
 
-def _write_files(r, sim, summary, steps, say):
+def _write_files(r, sim, summary, steps):
     """The picture, table.csv, plots and summary.json into r.out."""
     out, files, scene = r.out, r.files, r.scene
     r.fields.update()
@@ -238,13 +235,13 @@ def _write_files(r, sim, summary, steps, say):
             files["picture"] = str(out / "ribbon.png")
         except (RuntimeError, ValueError) as err:  # a picture never costs the results
             summary["picture_error"] = str(err)
-            say(f"fem_ribbon: no picture: {err}")
+            log.warning(f"fem_ribbon: no picture: {err}")
     from .results.render_process import finish_pictures
     late = finish_pictures()  # the snapshots' pictures, queued along the path
     if late:
         summary["picture_errors"] = {str(p): e for p, e in late}
         for p, e in late:
-            say(f"fem_ribbon: no picture {p}: {e}")
+            log.warning(f"fem_ribbon: no picture {p}: {e}")
     if r.fm.comm.rank == 0 and steps:
         files["table"] = str(out / "table.csv")
         write_table(files["table"], summary["observables"])
@@ -286,7 +283,7 @@ def ramp_parameter(fm, t):
     return float(np.ravel(values[r.parameter])[i]), values
 
 
-def follow_branches(fm, solver, sampler, fields, scene, out, say, actions=None):
+def follow_branches(fm, solver, sampler, fields, scene, out, actions=None):
     """Pseudo-arclength continuation from t = 0 (fem_ribbon.continuation); returns the main
     branch as LoadSteps, the continuation's record (branches, specials, files) and a
     SolveFailure if a branch stopped short of its bounds for a failure (else None).
@@ -313,11 +310,11 @@ def follow_branches(fm, solver, sampler, fields, scene, out, say, actions=None):
         t_max=c.t_max, direction=c.direction, max_newton=c.max_newton, locate=c.locate,
         follow=tuple(c.follow), metric=c.metric)
     names = scene.output.observables
-    cont = Continuation(problem, settings, report=say, energy=sampler.energy,
+    cont = Continuation(problem, settings, energy=sampler.energy,
                         observe=lambda: point_observables(fm, solver, sampler, names, scene))
-    say(f"fem_ribbon: arclength continuation in the load fraction t of "
-        f"{', '.join(r.parameter for r in scene.ramps)}")
-    branches = cont.run(opening=lambda: _opening_step(fm, solver, scene, actions, say))
+    log.info(f"fem_ribbon: arclength continuation in the load fraction t of "
+             f"{', '.join(r.parameter for r in scene.ramps)}")
+    branches = cont.run(opening=lambda: _opening_step(fm, solver, scene, actions))
     parameter = lambda t: ramp_parameter(fm, t)
     rows, specials = branch_rows(branches, parameter), special_rows(cont.specials, parameter)
     files = {}
@@ -343,7 +340,7 @@ def follow_branches(fm, solver, sampler, fields, scene, out, say, actions=None):
     return steps, record, next((f for f in failures if f is not None), None)
 
 
-def _opening_step(fm, solver, scene, actions, say):
+def _opening_step(fm, solver, scene, actions):
     """The load path's first step from the current state (a natural-parameter step that breaks a
     flat start's symmetry): (t, Newton iterations), or (None, why not)."""
     c = scene.continuation
@@ -352,7 +349,7 @@ def _opening_step(fm, solver, scene, actions, say):
         return None, "the load path steps towards increasing t only"
     from .path_actions import PathActions
     try:
-        path = run_load_path(fm, solver, fm.scene, actions or PathActions(), say, t_end=t_end)
+        path = run_load_path(fm, solver, fm.scene, actions or PathActions(), t_end=t_end)
     except SolveFailure as err:
         return None, str(err)
     return path[-1].t, path[-1].iterations
@@ -415,7 +412,7 @@ def _user_values(fm, values):
             for k, v in values.items()}
 
 
-def _snapshot(scene, fm, sampler, fields, values, out, say):
+def _snapshot(scene, fm, sampler, fields, values, out):
     """XDMF and PNG of the current state, named after the ramped parameter's value."""
     r = scene.ramps[0]
     v = float(np.ravel(_user_values(fm, values)[r.parameter])[0])
@@ -434,7 +431,7 @@ def _snapshot(scene, fm, sampler, fields, values, out, say):
             render_state(fm, sampler, fields, files["picture"], title, wait=False)
         except (RuntimeError, ValueError) as err:
             files.pop("picture")
-            say(f"fem_ribbon: no snapshot picture: {err}")
+            log.warning(f"fem_ribbon: no snapshot picture: {err}")
     return files
 
 

@@ -5,6 +5,7 @@ prefix (default 'ribbon_'), so `-ribbon_snes_monitor` or `-ribbon_ksp_type gmres
 any PETSc code.
 """
 import dataclasses
+import logging
 import time
 
 import numpy as np
@@ -13,9 +14,11 @@ from petsc4py import PETSc
 import basix
 import dolfinx.fem as fem
 
-from . import compat
+from . import compat, logs
 from .scene import SceneError, held_taut, ramp_values
 from .stepsize import Stepsize
+
+log = logging.getLogger(__name__)
 
 __all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
            "snes_reason_name", "striction_limit_note"]
@@ -265,7 +268,7 @@ class LoadStep:
     observables: dict
 
 
-def run_load_path(formulation, solver, scene, actions=None, report=print, stops=(), t_end=1.0):
+def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0):
     """Step the ramped parameters from start to stop; returns the list of LoadStep.
 
     The path lands exactly on every load fraction in `stops` (for snapshots) and ends at the
@@ -327,16 +330,16 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
                 info = actions.break_symmetry(index)
                 if not info:
                     break
-                report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}) "
-                       f"from a symmetric state; symmetry broken along mode {index + 1} "
-                       f"(eigenvalue {info['eigenvalue']:.4g})")
+                log.info(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}) "
+                         f"from a symmetric state; symmetry broken along mode {index + 1} "
+                         f"(eigenvalue {info['eigenvalue']:.4g})")
                 ok, its, res, reason = solver.solve()
                 if ok:
                     broken = info
                     break
         if not ok and actions.can_recover:
             formulation.u.x.array[:] = predicted
-            report(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}); relaxing")
+            log.info(f"  step at t = {t_new:.4g}: Newton failed ({snes_reason_name(reason)}); relaxing")
             ok = bool(actions.recover())
             if ok:
                 its, res = solver.snes.getIterationNumber(), solver.history[-1][1] if solver.history else 0.0
@@ -345,10 +348,10 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
             formulation.u.x.array[:] = saved
             retries += 1
             last = retries > load.max_retries or step.cut() is None
-            report(f"  step at t = {t_new:.4g} failed ({snes_reason_name(reason)}, "
-                   f"{its} iterations, residual {res:.3e}"
-                   + (", striction line at an edge" if striction else "")
-                   + (")" if last else f"); retry {retries} with dt = {step.value:.3g}"))
+            log.info(f"  step at t = {t_new:.4g} failed ({snes_reason_name(reason)}, "
+                     f"{its} iterations, residual {res:.3e}"
+                     + (", striction line at an edge" if striction else "")
+                     + (")" if last else f"); retry {retries} with dt = {step.value:.3g}"))
             if last:
                 formulation.u.x.array[:] = converged
                 formulation.set_boundary_values(ramp_values(scene, t))
@@ -383,8 +386,9 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
         converged = formulation.u.x.array.copy()
         recorded = actions.to_user(values)
         steps.append(LoadStep(len(steps) + 1, t, recorded, its, float(res), retries, obs))
-        report(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"
-               + "".join(f"  {k} = {_fmt(v)}" for k, v in list(obs.items())[:3]))
+        log.info(f"  step {len(steps):3d}  t = {t:.4f}  Newton {its:2d}  residual {res:.2e}"
+                 + "".join(f"  {k} = {_fmt(v)}" for k, v in list(obs.items())[:3]),
+                 extra=logs.progress(t, t_end))
         step.grow(its)
         retries = 0
     return steps

@@ -9,12 +9,15 @@ SLEPc shift-and-invert, the negative count by inertia); the dense, serial reduct
 (or the shape metric), so only their signs and the count of negative ones are meaningful
 across meshes.
 """
+import logging
 import weakref
 
 import numpy as np
 import scipy.linalg
 
 from . import compat
+
+log = logging.getLogger(__name__)
 
 __all__ = ["EIGENVALUES", "PRIMAL_FIELDS", "DENSE_DOFS", "constrained_hessian_eigenvalues",
            "constrained_hessian_modes", "critical_modes", "is_flat_and_straight", "leave_saddles",
@@ -152,7 +155,7 @@ def stability_record(ev):
             "near_zero": int(np.sum(abs(ev) <= 1e-8 * scale))}
 
 
-def leave_saddles(solver, energy, report=print, rounds=3, method="sparse", invariant=None):
+def leave_saddles(solver, energy, rounds=3, method="sparse", invariant=None):
     """While the state has a negative eigenvalue, leave the saddle along its mode (escape_saddle);
     `energy()` is the potential the escape must lower, `invariant()` (optional) a topological
     number it must keep (a closed ribbon's linking number).
@@ -172,8 +175,8 @@ def leave_saddles(solver, energy, report=print, rounds=3, method="sparse", invar
                                                      method=method)
         if stability_record(values)["negative"] == 0:
             return done, values
-        report(f"fem_ribbon: the equilibrium is a saddle (lowest eigenvalue {values[0]:.3g})")
-        info = escape_saddle(solver.fm, solver, energy, modes[:, 0], report=report,
+        log.info(f"fem_ribbon: the equilibrium is a saddle (lowest eigenvalue {values[0]:.3g})")
+        info = escape_saddle(solver.fm, solver, energy, modes[:, 0],
                              eigenvalue=None if flat else float(values[0]),
                              invariant=invariant)
         done.append(dict(info, eigenvalue=float(values[0])))

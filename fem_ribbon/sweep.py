@@ -25,6 +25,7 @@ import dataclasses
 import hashlib
 import itertools
 import json
+import logging
 import math
 import os
 import shutil
@@ -38,10 +39,13 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
+from . import logs
 from .results.plots import plot_observables
 from .schema import SceneError, specs_of
 from .scene import apply_overrides, read_scene_file, scene_from_dict
 from .scene_tables import TABLES
+
+log = logging.getLogger(__name__)
 
 __all__ = ["Axis", "Case", "parse_param", "cases_of", "chunks_of", "plan", "run_sweep",
            "solve_chunk", "collect", "case_name", "DEFAULT_CHUNK"]
@@ -209,9 +213,9 @@ def _solve_case(job, case, state):
     next_state = None
     try:
         scene = scene_from_dict(_given_with(job["given"], case.params), source=job["source"])
-        sim = run(scene, tmp, comm=MPI.COMM_SELF, petsc_options=job["petsc"],
-                  report=lambda *a: None, initial=_warm_or_cold(state),
-                  reuse=_LAST.pop("sim", None))
+        with logs.quiet():  # the sweep's line per case stands for the case's own lines
+            sim = run(scene, tmp, comm=MPI.COMM_SELF, petsc_options=job["petsc"],
+                      initial=_warm_or_cold(state), reuse=_LAST.pop("sim", None))
         record["status"] = "ok"
         next_state, _LAST["sim"] = sim.start_state, sim
     except Exception as err:  # one bad case never stops the sweep (KeyboardInterrupt does)
@@ -249,8 +253,9 @@ def solve_chunk(job, chunk):
         records.append(record)
         shown = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
                           for k, v in case.params.items())
-        print(f"fem_ribbon sweep: case {case.index} ({shown}) {record['status']} on rank "
-              f"{record['rank']} in {record['wall_time_s']:.2f} s", flush=True)
+        log.info(f"fem_ribbon sweep: case {case.index} ({shown}) {record['status']} on rank "
+                 f"{record['rank']} in {record['wall_time_s']:.2f} s",
+                 extra=logs.progress(case.index + 1, job["cases"], any_rank=True))
     return records
 
 
@@ -322,7 +327,7 @@ def _check_spec(out, spec):
 
 
 def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=DEFAULT_CHUNK,
-              warm=True, plot="energy", comm=MPI.COMM_WORLD, report=print):
+              warm=True, plot="energy", comm=MPI.COMM_WORLD):
     """Run (or resume) a sweep on every rank of `comm`; returns the table's rows (every rank).
 
     Collective.  Raises SceneError, on every rank, before any solve for a bad key or value."""
@@ -331,7 +336,6 @@ def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=D
     # other imports are done here too, by all ranks at once
     from petsc4py import PETSc  # noqa: F401
     from . import simulation  # noqa: F401
-    say = report if comm.rank == 0 else (lambda *a: None)
     axes, cases, given = plan(scene_path, params, overrides)
     out = Path(out)
     error = None
@@ -348,11 +352,11 @@ def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=D
     # a swept start (initial.*) must not be replaced by the neighbour's start
     warm = warm and not any(a.key.startswith("initial.") for a in axes)
     job = {"out": str(out), "given": given, "source": str(scene_path),
-           "petsc": dict(petsc_options or {}), "warm": warm}
+           "petsc": dict(petsc_options or {}), "warm": warm, "cases": len(cases)}
     chunks = chunks_of(cases, axes, chunk)
     todo = [c for c in cases if not _is_done(out, c)]
-    say(f"fem_ribbon sweep: {len(cases)} case(s) of {', '.join(a.key for a in axes)}, "
-        f"{len(cases) - len(todo)} already done, in chunks of {chunk} on {comm.size} MPI rank(s)")
+    log.info(f"fem_ribbon sweep: {len(cases)} case(s) of {', '.join(a.key for a in axes)}, "
+             f"{len(cases) - len(todo)} already done, in chunks of {chunk} on {comm.size} MPI rank(s)")
     t0 = time.perf_counter()
     if todo and comm.rank == 0:  # compiles, if the cache is cold; then the others load it
         _warm_up(job, todo[0])
@@ -374,10 +378,10 @@ def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=D
             "ranks": comm.size, "chunk": chunk, "warm": warm, "cases_solved": len(records),
             "cases_skipped": len(cases) - len(records),
             "wall_time_s": time.perf_counter() - t0,
-            "parameters": {a.key: list(a.values) for a in axes}}, say)
+            "parameters": {a.key: list(a.values) for a in axes}})
         failed = [r["case"] for r in rows if r["status"] != "ok"]
-        say(f"fem_ribbon sweep: {len(rows) - len(failed)} of {len(rows)} case(s) converged"
-            + (f"; failed: {failed}" if failed else "") + f"; table {out / 'sweep.csv'}")
+        log.info(f"fem_ribbon sweep: {len(rows) - len(failed)} of {len(rows)} case(s) converged"
+                 + (f"; failed: {failed}" if failed else "") + f"; table {out / 'sweep.csv'}")
     return comm.bcast(rows, root=0)
 
 
@@ -436,7 +440,7 @@ def _cell(v):
     return "" if v is None else str(v)
 
 
-def _write_tables(out, axes, rows, plot, meta, say):
+def _write_tables(out, axes, rows, plot, meta):
     """sweep.csv (the labels, then every numeric column), sweep.json and the plot."""
     labels = ["case"] + [a.key for a in axes] + ["status", "reason", "snes_reason"]
     numeric = [k for k in dict.fromkeys(k for r in rows for k in r) if k not in labels
@@ -453,4 +457,4 @@ def _write_tables(out, axes, rows, plot, meta, say):
         if all(isinstance(r.get(plot), (int, float)) for r in ok):
             plot_observables(out, ok, [[x, plot]])
         else:
-            say(f"fem_ribbon sweep: no plot: '{plot}' is not a scalar of every converged case")
+            log.warning(f"fem_ribbon sweep: no plot: '{plot}' is not a scalar of every converged case")

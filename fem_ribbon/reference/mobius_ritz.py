@@ -25,12 +25,15 @@ Found (n = 2000): U = 18.917 (M = 4), 18.659 (6), 18.571 (8), 18.477 (12), 18.42
 eta(0-/+) = -/+ 1.5; general starts (M = 4) reach the same symmetric state.  The slow 1/k decay of
 the coefficients (|eta| > 1 there, where Sadowsky's integrand is not convex) limits the accuracy.
 """
+import logging
 import math
 import time
 
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 from scipy.optimize import brentq, minimize
+
+log = logging.getLogger(__name__)
 
 __all__ = ["solve", "assemble", "shift_to_flat_point", "writhe"]
 
@@ -246,7 +249,7 @@ def solve(M=6, n=2000, starts=12, seed=0, symmetric=True, jump=True, verbose=Fal
         c, ok = _local_solve(c0, free, n, symmetric)
         res, U = np.max(np.abs(_closure(c, n, symmetric))), _energy(c, n)[0]
         if verbose:
-            print(f"start {k:2d}: U = {U:.8f}, closure = {res:.1e}, success = {ok}, eta0 = {c[-1]:+.4f}")
+            log.info(f"start {k:2d}: U = {U:.8f}, closure = {res:.1e}, success = {ok}, eta0 = {c[-1]:+.4f}")
         if res < 1e-8 and U > 2 * np.pi - 1e-9 and (best is None or U < best[0]):
             best = (U, c)
     if best is None:
@@ -255,6 +258,8 @@ def solve(M=6, n=2000, starts=12, seed=0, symmetric=True, jump=True, verbose=Fal
 
 
 if __name__ == "__main__":
+    from fem_ribbon import logs
+    logs.configure()
     t0 = time.time()
     r = solve(M=6, verbose=True)
     print(f"M = {r['M']}, n = {r['n']}: U = {r['U']:.10f} (>= 2 pi = {2 * np.pi:.6f})")

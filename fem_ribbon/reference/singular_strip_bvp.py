@@ -12,11 +12,14 @@ D = 1, to about 12 digits.  The finite elements do not yet reach these states (t
 """
 
 import dataclasses
+import logging
 import time
 
 import numpy as np
 from scipy.integrate import solve_bvp
 from scipy.special import j0, j1
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "wunderlich_factor",
@@ -716,7 +719,7 @@ def solve_clamped_strip(length, width, D, end_shortening, twist, n_nodes=401, to
     # is below round-off on the ~1e-5 clamp-layer intervals (it converges for
     # the default mesh, but the mesh can also run away and exhaust memory).
     t0 = time.perf_counter()
-    log = print if verbose else (lambda *args: None)
+    log = _log.info if verbose else _log.debug  # shown once logging is configured
     prm = _Params(float(length), float(width), float(D), float(end_shortening), float(twist))
     bc_tol = tol if bc_tol is None else bc_tol
     identity = _ArcMap(prm.length)
