@@ -33,22 +33,25 @@ MOBIUS_QUICK = ["load.steps=1", "load.max_retries=0", "load.relax=false",
 
 def run_or_stop(scene):
     """(Simulation, None), or (the Simulation of what converged, the failure's message)."""
+    from fem_ribbon import logs
     from fem_ribbon.simulation import run
     from fem_ribbon.solver import SolveFailure
     try:
-        return run(scene, None, report=lambda *a: None), None
+        with logs.quiet():
+            return run(scene, None), None
     except SolveFailure as failure:
         return failure.simulation, str(failure)
 
 
 def relaxed_mobius(overrides=()):
     """The Simulation of demos/mobius/mobius.toml relaxed at its first width, W/L = 1/30."""
+    from fem_ribbon import logs
     from fem_ribbon.scene import load_scene
     from fem_ribbon.simulation import run
     from fem_ribbon.solver import SolveFailure
     try:
-        return run(load_scene(MOBIUS_SCENE, MOBIUS_QUICK + list(overrides)), None,
-                   report=lambda *a: None)
+        with logs.quiet():
+            return run(load_scene(MOBIUS_SCENE, MOBIUS_QUICK + list(overrides)), None)
     except SolveFailure as failure:
         return failure.simulation
 
@@ -63,10 +66,10 @@ def band_state(fm, solver, sampler):
             "max_abs_eta_prime_w": 2.0 * (1.0 - solver.striction_margin())}
 
 
-def arclength_branch(first, second, out, keys=(), report=print):
+def arclength_branch(first, second, out, keys=()):
     """Stage 1 (`first`, a scene, by its load path), then stage 2 (`second`, a scene with
     continuation.method = "arclength") from stage 1's state, through fem_ribbon.simulation.run
-    into `out`; returns its record: the points and the located specials (from branch.json),
+    into `out` (stage 2 logs its lines); returns its record: the points and the located specials (from branch.json),
     each branch's stop reason, the wall times.  `keys` are the extra point columns kept."""
     import time
     from fem_ribbon.simulation import run
@@ -79,7 +82,7 @@ def arclength_branch(first, second, out, keys=(), report=print):
     t1 = time.perf_counter()
     start = lambda fm: fm.interpolate_from(arch.formulation)
     try:
-        sim, record["stage2_failure"] = run(second, out, report=report, initial=start), None
+        sim, record["stage2_failure"] = run(second, out, initial=start), None
     except SolveFailure as failure:
         sim, record["stage2_failure"] = failure.simulation, str(failure)
     record["stage2_wall_time_s"] = time.perf_counter() - t1

@@ -23,8 +23,7 @@ def main():
     for degree in (2, 3):
         for n in (32, 64, 128):
             t0 = time.perf_counter()
-            sim = run(load_scene(SCENE, [f"mesh.elements={n}", f"mesh.degree={degree}"]), None,
-                      report=lambda *a: None)
+            sim = run(load_scene(SCENE, [f"mesh.elements={n}", f"mesh.degree={degree}"]), None)
             obs = sim.summary["observables"]
             err = max(abs(s[q] / s[q + "_exact"] - 1) for s in obs for q in QUANTITIES)
             rows.append({"degree": degree, "elements": n, "max_rel_error": err,

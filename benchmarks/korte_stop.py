@@ -25,6 +25,7 @@ import numpy as np
 from mpi4py import MPI
 
 from common import run_or_stop, write_results
+from fem_ribbon import logs
 from korte_branch import CASES
 from korte_twisted_strip import SCENES, stages
 
@@ -85,15 +86,10 @@ def run(case, elements, delta, turns, ds, ds_max, ds_min, max_points, eigenvalue
     settings = ContinuationSettings(ds=ds, ds_min=ds_min, ds_max=ds_max, max_points=max_points,
                                     t_min=-0.05, t_max=1.0, locate=True, eigenvalues=eigenvalues,
                                     metric=metric)
-    lines = []
-
-    def say(msg):
-        lines.append(msg)
-        report(msg)
-
-    cont = Continuation(problem, settings, report=say, energy=sampler.energy,
+    cont = Continuation(problem, settings, energy=sampler.energy,
                         observe=lambda: diagnostics(fm, solver, sampler, stations))
-    branch = cont.run()[0]
+    with logs.capture() as lines:  # and printed by the console (logs.configure in main)
+        branch = cont.run()[0]
     points = []
     for p in branch.points:
         row = {"t": p.t, "twist": p.t * angle_max, "dt_ds": p.tangent_t, "ds": p.ds,
@@ -147,6 +143,7 @@ def start_modes(case, elements, delta, count=3):
 
 
 def main():
+    logs.configure()  # the continuation's lines on the console
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", type=int, default=2)
     ap.add_argument("--elements", type=int, default=48)

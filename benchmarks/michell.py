@@ -68,7 +68,7 @@ class MichellRing:
         self.theta_c = critical_twist(c_over_b)
         theta0 = self.theta_c * (1.0 - spread)  # away from Θ_c: Newton is well conditioned
         self.sim = run(michell_scene(c_over_b, half_turns, theta0, elements, degree),
-                       None, report=lambda *a: None, initial=twisted_circle(theta0 / L))
+                       None, initial=twisted_circle(theta0 / L))
         self.fm, self.solver = self.sim.formulation, self.sim.solver
         self.evaluations = 0
         # an exact zero mode's eigenvalue is round-off, far below ZERO_SHIFT |H| (the

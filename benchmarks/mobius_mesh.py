@@ -32,7 +32,7 @@ MAX_DENSE = 128  # the dense Hessian check: a few thousand dofs
 
 def stable_band(fm, solver, sampler):
     """Leave the symmetric saddle along its unstable mode; U and lowest eigenvalue after."""
-    left, after = leave_saddles(solver, sampler.energy, report=lambda *a: None)
+    left, after = leave_saddles(solver, sampler.energy)
     if after is None:
         after = constrained_hessian_eigenvalues(solver)
     return {"saddle_lowest_eigenvalue": left[0]["eigenvalue"] if left else float(after[0]),

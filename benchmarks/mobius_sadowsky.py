@@ -223,7 +223,7 @@ def sadowsky_band(n, p):
             row["lowest_eigenvalues"] = ev[:4].tolist()
             row["negative_eigenvalues"] = int(np.sum(ev < -1e-8 * abs(ev).max()))
             if row["negative_eigenvalues"]:
-                left, _ = leave_saddles(solver, sampler.energy, report=lambda *a: None)
+                left, _ = leave_saddles(solver, sampler.energy)
                 row["saddles_left"] = left
                 row["stable_energy_normalized"] = 2.0 * sampler.energy() / sampler.stiffness()
             row["dense_check_s"] = time.perf_counter() - t1
@@ -269,7 +269,7 @@ def wunderlich_path(n, p):
                 "lowest_eigenvalues": ev[:4].tolist(),
                 "negative_eigenvalues": int(np.sum(ev < -1e-8 * abs(ev).max()))}
         if last["negative_eigenvalues"]:  # left along its unstable mode, as mobius_mesh.py does
-            left, after = leave_saddles(sim.solver, sim.sampler.energy, report=lambda *a: None)
+            left, after = leave_saddles(sim.solver, sim.sampler.energy)
             if after is None:
                 after = constrained_hessian_eigenvalues(sim.solver)
             obs = observe(sim.sampler, ["energy", "linking"], sim.formulation.scene)

@@ -38,7 +38,7 @@ from mpi4py import MPI
 import dolfinx.mesh
 
 from common import MOBIUS_SCENE, write_results
-from fem_ribbon import compat
+from fem_ribbon import compat, logs
 from fem_ribbon.continuation import Continuation, ContinuationSettings
 from fem_ribbon.formulation import Formulation
 from fem_ribbon.observables import Sampler, observe
@@ -144,7 +144,8 @@ def run_branch(n, grading, stability):
     t_setup = time.perf_counter() - t0
     fm.set_boundary_values(ramp_values(fm.scene, 0.0))
     t1 = time.perf_counter()
-    relaxation = relax(fm, solver, sampler.potential, report=lambda *a: None)
+    with logs.quiet():
+        relaxation = relax(fm, solver, sampler.potential)
     left = []
     dense = dofs <= DENSE_DOFS
     every = {"all": 1, "none": 0}.get(stability)
@@ -153,7 +154,8 @@ def run_branch(n, grading, stability):
         every = 0
     if dense and every:
         # the symmetric band (flat point on a vertex) may be a discrete saddle: leave it
-        left, _ = leave_saddles(solver, sampler.potential, report=lambda *a: None)
+        with logs.quiet():
+            left, _ = leave_saddles(solver, sampler.potential)
     t_relax = time.perf_counter() - t1
     probe = MarginProbe(fm, solver)
 
@@ -172,12 +174,11 @@ def run_branch(n, grading, stability):
     problem.set_parameter(0.0)
     ok, *_ = solver.solve()
     settings = ContinuationSettings(**SETTINGS, locate=bool(every))
-    log = []
     cont = SelectiveContinuation(problem, settings, observe=observables, energy=sampler.energy,
-                                 report=lambda m: (log.append(m), print(m, flush=True)),
                                  every=every)
     t2 = time.perf_counter()
-    branches = cont.run()
+    with logs.capture() as log:  # and printed by the console (logs.configure in __main__)
+        branches = cont.run()
     t_cont = time.perf_counter() - t2
     main = branches[0]
     if cont.floor_reached:
@@ -258,6 +259,7 @@ def compare(runs):
 
 
 if __name__ == "__main__":
+    logs.configure()
     spec = sys.argv[1] if len(sys.argv) > 1 else DEFAULT
     runs = []
     for item in spec.split(","):

@@ -113,7 +113,7 @@ def stage2_record(record, path, name, value):
                                                 default=None)
 
 
-def natural_path(scene, previous, every, report=lambda *a: None):
+def natural_path(scene, previous, every):
     """Stage 2: the scene's load path from another formulation's state (same mesh), Newton with
     the secant predictor and halvings (fem_ribbon.solver.run_load_path), no symmetry breaking and
     no saddle escape: one branch, followed until Newton stops.  The dense constrained-Hessian
@@ -149,7 +149,7 @@ def natural_path(scene, previous, every, report=lambda *a: None):
 
     failure = None
     try:
-        steps = run_load_path(fm, solver, fm.scene, Record(), report)
+        steps = run_load_path(fm, solver, fm.scene, Record())
     except SolveFailure as err:
         steps, failure = err.steps, str(err)
     rows = []

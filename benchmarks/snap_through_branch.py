@@ -119,4 +119,6 @@ def main():
 
 
 if __name__ == "__main__":
+    from fem_ribbon import logs
+    logs.configure()  # stage 2's lines on the console
     main()

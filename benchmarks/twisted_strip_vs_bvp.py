@@ -23,8 +23,7 @@ def main():
     rows, sims = [], {}
     for degree, meshes in ((2, (32, 64, 128)), (3, (16, 32, 64))):
         for n in meshes:
-            sim = run(load_scene(SCENE, [f"mesh.elements={n}", f"mesh.degree={degree}"]), None,
-                      report=lambda *a: None)
+            sim = run(load_scene(SCENE, [f"mesh.elements={n}", f"mesh.degree={degree}"]), None)
             sims[(degree, n)] = sim
             s = sim.summary
             rows.append({"degree": degree, "elements": n, "energy": s["energy"],

@@ -135,6 +135,7 @@ def configure(level=logging.INFO, comm=None):
     for h in [h for h in logger.handlers if isinstance(h, Console)]:
         logger.removeHandler(h)
     handler = Console(comm)
+    handler.setLevel(level)  # also when capture() lowers the logger's level
     logger.addHandler(handler)
     logger.setLevel(level)
     logger.propagate = False  # the root logger's handlers (ffcx's basicConfig) would repeat it
@@ -164,17 +165,20 @@ class _Lines(logging.Handler):
 
 @contextlib.contextmanager
 def capture(level=logging.INFO):
-    """The messages fem_ribbon logs inside, as a list of str (and nothing printed): for
-    programs that read a run's lines (benchmarks; tests use pytest's caplog)."""
+    """The messages fem_ribbon logs inside, at `level` and above, as a list of str: for
+    programs that read a run's lines (benchmarks; tests use pytest's caplog).  A configured
+    console still prints them; nothing reaches the root logger's handlers."""
     logger = logging.getLogger(ROOT)
     lines = []
     handler = _Lines(lines)
-    old = logger.level, logger.propagate, logger.handlers[:]
-    logger.handlers = [handler]
-    logger.setLevel(level)
+    handler.setLevel(level)
+    old = logger.level, logger.propagate
+    logger.addHandler(handler)
+    logger.setLevel(min(level, logger.getEffectiveLevel()))
     logger.propagate = False
     try:
         yield lines
     finally:
-        logger.handlers, logger.propagate = old[2], old[1]
+        logger.removeHandler(handler)
         logger.setLevel(old[0])
+        logger.propagate = old[1]

@@ -17,7 +17,6 @@ from fem_ribbon.scene import load_scene, ramp_values, scene_from_dict  # noqa: E
 from fem_ribbon.simulation import run  # noqa: E402
 from test_closure import L, ring_scene, twisted_circle  # noqa: E402
 
-QUIET = lambda *a: None  # noqa: E731
 NO_OUTPUT = ["output.xdmf=false", "output.picture=false", "output.stability=false"]
 
 
@@ -26,12 +25,12 @@ def elastica():
     scene = load_scene(ROOT / "demos" / "elastica" / "elastica.toml",
                        ["mesh.elements=16", "load.steps=4"] + NO_OUTPUT
                        + ["load.ramp=[{parameter='end.displacement', start=[0,0,0], stop=[-0.5,0,0]}]"])
-    return run(scene, None, report=QUIET).solver
+    return run(scene, None).solver
 
 
 def ring(half_turns, n):
     """Michell's twisted ring (test_closure): one exact zero mode, unstable past 4.95 half-turns."""
-    return run(ring_scene("rod", half_turns=half_turns, n=n, degree=3), None, report=QUIET,
+    return run(ring_scene("rod", half_turns=half_turns, n=n, degree=3), None,
                initial=twisted_circle(half_turns * np.pi / L)).solver
 
 
@@ -39,7 +38,7 @@ def strip():
     """The Wunderlich strip of demos/twisted_strip, coarse."""
     scene = load_scene(ROOT / "demos" / "twisted_strip" / "twisted_strip.toml",
                        ["mesh.elements=12", "load.steps=5"] + NO_OUTPUT)
-    return run(scene, None, report=QUIET).solver
+    return run(scene, None).solver
 
 
 def column(load=1.5, n=12):

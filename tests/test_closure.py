@@ -36,8 +36,8 @@ def closure_error(sim, half_turns):
 
 
 @pytest.mark.parametrize("model", ["wunderlich", "sadowsky"])
-def test_cylindrical_ribbon_ring_is_stress_free(model, quiet):
-    sim = run(ring_scene(model, kappa_r=KAPPA), None, report=quiet)
+def test_cylindrical_ribbon_ring_is_stress_free(model):
+    sim = run(ring_scene(model, kappa_r=KAPPA), None)
     v = sim.sampler.at(np.linspace(0, L, 17))
     assert np.max(np.abs(v["M"])) < 1e-9 and np.max(np.abs(v["R"])) < 1e-9
     E_natural = -0.5 * 1.0 * 0.05 * KAPPA**2 * L  # eq:Energy8, D = 1, W = 0.05
@@ -46,15 +46,15 @@ def test_cylindrical_ribbon_ring_is_stress_free(model, quiet):
     assert abs(sim.summary["observables"][-1]["linking_number"]) < 1e-6
 
 
-def test_naturally_curved_rod_ring_is_stress_free(quiet):
-    sim = run(ring_scene("rod", natural=(KAPPA, 0.0, 0.0)), None, report=quiet)
+def test_naturally_curved_rod_ring_is_stress_free():
+    sim = run(ring_scene("rod", natural=(KAPPA, 0.0, 0.0)), None)
     v = sim.sampler.at(np.linspace(0, L, 17))
     assert np.max(np.abs(v["M"])) < 1e-9 and abs(sim.summary["energy"]) < 1e-12
 
 
-def test_straight_rod_closed_into_a_ring(quiet):
+def test_straight_rod_closed_into_a_ring():
     """Closing a straight rod gives the circle with M1 = B1 2π/L and E = 2π² B1 / L."""
-    sim = run(ring_scene("rod"), None, report=quiet)
+    sim = run(ring_scene("rod"), None)
     v = sim.sampler.at(np.linspace(0, L, 17))
     assert np.allclose(v["M"][:, 0], KAPPA, rtol=1e-9, atol=0)
     assert abs(sim.summary["energy"] / (2 * np.pi**2) - 1) < 1e-9
@@ -73,14 +73,14 @@ def twisted_circle(tau):
 
 
 @pytest.mark.parametrize("half_turns", [1, 2])
-def test_twisted_isotropic_rod_ring(half_turns, quiet):
+def test_twisted_isotropic_rod_ring(half_turns):
     """A circle with uniform twist k π / L is an equilibrium of an isotropic rod (Michell)."""
     tau = half_turns * np.pi / L
     E_exact = 0.5 * KAPPA**2 * L + 0.5 * 0.7 * tau**2 * L
     n, errors = np.array([16, 32, 64]), []
     for elements in n:
         sim = run(ring_scene("rod", half_turns=half_turns, n=int(elements), degree=3), None,
-                  report=quiet, initial=twisted_circle(tau))
+                  initial=twisted_circle(tau))
         v = sim.sampler.at(np.linspace(0, L, 17))
         errors.append(max(np.max(np.abs(v["omega"][:, 2] - tau)),
                           np.max(np.abs(np.hypot(v["omega"][:, 0], v["omega"][:, 1]) - KAPPA))))
@@ -123,12 +123,12 @@ def twisted_ring_energy(total):
 
 
 @pytest.mark.parametrize("half_turns, twist", [(2, 0.7), (0, 3.3)])
-def test_ring_with_a_continuous_closure_twist(half_turns, twist, quiet):
+def test_ring_with_a_continuous_closure_twist(half_turns, twist):
     """Total twist Θ = kπ + twist, not a multiple of π, from the scene's own (helical, open)
     start: the twisted circle, energy (B κ² + C τ²) L/2, τ = Θ/L, and Tw = Θ/2π; d1 does not
     close, so there is no linking number."""
     total = half_turns * np.pi + twist
-    sim = run(twisted_ring_scene(half_turns, twist), None, report=quiet)
+    sim = run(twisted_ring_scene(half_turns, twist), None)
     last = sim.summary["observables"][-1]
     assert abs(sim.summary["energy"] / twisted_ring_energy(total) - 1.0) < 1e-8
     assert abs(last["twist"] - total / (2.0 * np.pi)) < 1e-8
@@ -140,11 +140,11 @@ def test_ring_with_a_continuous_closure_twist(half_turns, twist, quiet):
     assert np.allclose(v["omega"][:, 2], total / L, rtol=1e-4, atol=0)
 
 
-def test_ramped_closure_twist_follows_the_twisted_circles(quiet):
+def test_ramped_closure_twist_follows_the_twisted_circles():
     """closure.twist ramped 0 -> 3.3 in 4 steps from the twisted circle (half_turns = 2): each
     step (and any halved one: the first increment turns the end frame by 0.8 rad in one
     element) is the twisted circle of its own Θ; the closure sign, fixed at the start, holds."""
-    sim = run(twisted_ring_scene(2, 0.0, ramp_to=3.3), None, report=quiet,
+    sim = run(twisted_ring_scene(2, 0.0, ramp_to=3.3), None,
               initial=twisted_circle(2 * np.pi / L))
     rows = sim.summary["observables"]
     assert sim.summary["converged"] and len(rows) >= 4 and rows[-1]["t"] == 1.0

@@ -42,7 +42,7 @@ def test_euler_buckling_loads_and_branches(quiet, tmp_path):
     first is stable where it starts (the buckled column), the one from the second has one
     negative eigenvalue (the first mode); both leave the straight state; the branch files and
     the diagram are written."""
-    sim = run(pinned_column(), tmp_path, report=quiet)
+    sim = run(pinned_column(), tmp_path)
     c = sim.summary["continuation"]
     bif = [sp for sp in c["specials"] if sp["kind"] == "bifurcation" and sp["branch"] == 1]
     assert len(bif) == 2, c["specials"]
@@ -87,11 +87,11 @@ def turned_arch(n=16, max_points=24):
 
 
 
-def test_fold_of_a_turned_arch_against_a_bvp(quiet):
+def test_fold_of_a_turned_arch_against_a_bvp():
     """The path goes round the fold; the fold's end angle equals the planar elastica's, from
     scipy's solve_bvp (fem_ribbon.reference.planar_elastica), and the stability changes there."""
     from fem_ribbon.reference.planar_elastica import end_rotation_fold
-    sim = run(turned_arch(), None, report=quiet)
+    sim = run(turned_arch(), None)
     c = sim.summary["continuation"]
     folds = [sp for sp in c["specials"] if sp["kind"] == "fold"]
     assert len(folds) == 1 and folds[0]["located"], c["specials"]

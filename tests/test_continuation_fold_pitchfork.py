@@ -78,7 +78,7 @@ def run(ds, follow=()):
     settings = ContinuationSettings(ds=ds, ds_min=ds, ds_max=ds, max_points=8, t_min=-1.0,
                                     t_max=0.2, direction=-1, eigenvalues=2, metric="dofs",
                                     follow=follow)
-    cont = Continuation(problem, settings, report=lambda *a: None)
+    cont = Continuation(problem, settings)
     return cont, cont.run()
 
 

@@ -79,7 +79,7 @@ def test_a_bad_scene_metric_is_refused_before_any_solve():
 
 
 @pytest.mark.parametrize("metric", ["primal", "dofs"])
-def test_the_scene_metric_reaches_the_continuation(metric, monkeypatch, quiet):
+def test_the_scene_metric_reaches_the_continuation(metric, monkeypatch):
     """simulation.run hands continuation.metric to ContinuationSettings (the run is stopped
     where the continuation would start)."""
     seen = {}
@@ -93,6 +93,6 @@ def test_the_scene_metric_reaches_the_continuation(metric, monkeypatch, quiet):
 
     monkeypatch.setattr(continuation, "Continuation", stop)
     with pytest.raises(Stop):
-        run(cantilever(method="arclength", metric=metric), None, report=quiet)
+        run(cantilever(method="arclength", metric=metric), None)
     assert seen["settings"].metric == metric
     assert cantilever().continuation.metric == "primal"  # the default

@@ -58,10 +58,10 @@ max_newton = 1
 """
 
 
-def test_flat_clamped_strip_continuation_leaves_the_rest_state(quiet):
+def test_flat_clamped_strip_continuation_leaves_the_rest_state():
     """The branch leaves t = 0 by the opening step and goes on by arclength; every point is the
     clamped elastica (end force against its closed form)."""
-    sim = run(scene_from_dict(shortened_strip()), None, report=quiet)
+    sim = run(scene_from_dict(shortened_strip()), None)
     assert sim.summary["converged"]
     branch = sim.summary["continuation"]["branches"][0]
     assert branch["failure"] is None and branch["points"] == 5, branch

@@ -151,7 +151,7 @@ def helix_run(model, w, n=16):
         "initial": {"shape": "helix", "helix_strains": [1.01 * w["omega"][0], 0.0,
                                                           0.99 * w["omega"][2]]},
         "output": {"observables": ["energy"]}})
-    return run(scene, None, report=lambda *a: None)
+    return run(scene, None)
 
 
 def test_helical_ribbon_same_as_sadowsky():
@@ -209,11 +209,11 @@ def test_pure_twist_has_no_equilibrium_for_plain_ribbons(model):
         twist_scene(model, 1.0, max_retries=0)
 
 
-def test_pure_twist_closed_form(tmp_path, quiet):
+def test_pure_twist_closed_form(tmp_path):
     """From the flat reference start, no perturbation: uniform twist tau = theta/L, omega1 = 0,
     E = 2 B theta²/L, M3 = 4 B tau, to 1e-8 relative; and the outputs of the run."""
     theta = 1.0
-    sim = run(twist_scene("sadowsky_corrected", theta), tmp_path, report=quiet)
+    sim = run(twist_scene("sadowsky_corrected", theta), tmp_path)
     assert sim.summary["converged"]
     tau = theta / L
     E_exact, M3_exact = 2.0 * B * theta**2 / L, 4.0 * B * tau

@@ -33,13 +33,12 @@ def warnings_of(caplog):
 
 @pytest.mark.parametrize("model", ["sadowsky", "wunderlich"])
 @pytest.mark.parametrize("length, D", [(1.0, 1.0), (1e-2, 1e-6)])  # any units: relative tests
-def test_end_twist_on_a_flat_strip_is_flagged(model, length, D, caplog, quiet):
+def test_end_twist_on_a_flat_strip_is_flagged(model, length, D, caplog):
     """M·d3 = 10 B/L about the tangent: the strip stays flat, the energy is 0, and the run warns
     once, naming the key and the way out."""
     width = 0.05 * length
     B = D * width
-    sim = run(cantilever(model, [10.0 * B / length, 0, 0], length=length, width=width, D=D),
-              None, report=quiet)
+    sim = run(cantilever(model, [10.0 * B / length, 0, 0], length=length, width=width, D=D), None)
     assert sim.summary["converged"] and sim.summary["energy"] == 0.0  # the silent answer
     found = rigid_twist(sim.formulation)
     assert [name for name, _ in found] == ["end"]
@@ -57,8 +56,8 @@ def test_end_twist_on_a_flat_strip_is_flagged(model, length, D, caplog, quiet):
     ("sadowsky", [0.0, 0.05, 0], None),           # about the width d1 = e_y: the strip bends
     # off the flat state the twisting moment works (a bent, slanted start)
     ("sadowsky", [0.1, 0, 0], {"eta": 0.5, "perturbation": 0.05})])
-def test_a_strip_that_answers_the_moment_is_not_flagged(model, moment, initial, caplog, quiet):
-    sim = run(cantilever(model, moment, initial=initial), None, report=quiet)
+def test_a_strip_that_answers_the_moment_is_not_flagged(model, moment, initial, caplog):
+    sim = run(cantilever(model, moment, initial=initial), None)
     assert sim.summary["converged"] and sim.summary["energy"] > 0.0
     assert rigid_twist(sim.formulation) == []
     assert warnings_of(caplog) == []

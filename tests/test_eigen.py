@@ -131,7 +131,7 @@ def test_tiny_meshes_give_the_dense_eigenvalues(elements, degree):
         "rod": {"bending_stiffness": [1.0, 1.0], "twisting_stiffness": 1.0},
         "start": {"type": "clamped"}, "end": {"type": "free"},
         "mesh": {"elements": elements, "degree": degree}})
-    sim = run(scene, None, report=lambda *a: None)
+    sim = run(scene, None)
     dense = constrained_hessian_modes(sim.solver, 4, method="dense")[0]
     assert np.all(dense > 0.0), dense  # a straight, unloaded cantilever is stable
     for values in (sparse_modes(sim.solver, 8)[0][:4],

@@ -11,10 +11,10 @@ SCENE = ROOT / "demos" / "elastica" / "elastica.toml"
 QUANTITIES = ("P_over_PE", "Delta_over_L", "deflection_over_L")
 
 
-def path_error(n_elements, degree, quiet, model="wunderlich"):
+def path_error(n_elements, degree, model="wunderlich"):
     scene = load_scene(SCENE, [f"mesh.elements={n_elements}", f"mesh.degree={degree}",
                                f"model={model}"])
-    sim = run(scene, None, report=quiet)
+    sim = run(scene, None)
     obs = sim.summary["observables"]
     err = max(abs(s[q] / s[q + "_exact"] - 1.0) for s in obs for q in QUANTITIES)
     return err, obs
@@ -22,8 +22,7 @@ def path_error(n_elements, degree, quiet, model="wunderlich"):
 
 @pytest.fixture(scope="module")
 def convergence():
-    quiet = lambda *a: None
-    return {n: path_error(n, 3, quiet) for n in (16, 32, 64)}
+    return {n: path_error(n, 3) for n in (16, 32, 64)}
 
 
 def test_load_path_reaches_150_degrees(convergence):
@@ -47,6 +46,6 @@ def test_convergence_rate(convergence):
 
 
 @pytest.mark.parametrize("model", ["rod", "sadowsky", "sadowsky_corrected"])
-def test_other_models_give_the_same_elastica(model, quiet):
-    err, _ = path_error(16, 3, quiet, model=model)
+def test_other_models_give_the_same_elastica(model):
+    err, _ = path_error(16, 3, model=model)
     assert err < 1e-4

@@ -52,13 +52,13 @@ def alpha_of_load(ratio):
 
 
 @pytest.mark.parametrize("offset", [0.0, 0.1])
-def test_column_below_the_euler_load_stays_straight_and_keeps_its_length(offset, quiet):
+def test_column_below_the_euler_load_stays_straight_and_keeps_its_length(offset):
     """P = 0.8 P_E ramped in 2 steps from a bent start: the straight strut at every step; its
     end slides so that it keeps its length L, the held components stay prescribed (an end
     lifted by `offset` along e_z gives the tilted strut, end at x = √(L² − offset²))."""
     P = 0.8 * euler_load("wunderlich")
     sim = run(column("wunderlich", P, perturbation=0.3, displacement=(0.0, 0.0, offset), steps=2),
-              None, report=quiet)
+              None)
     assert sim.summary["converged"]
     atol = 1e-10  # the solver's snes_atol in units of B/L² (fem_ribbon.solver)
     for row in sim.summary["observables"]:
@@ -73,7 +73,7 @@ def test_column_below_the_euler_load_stays_straight_and_keeps_its_length(offset,
 
 @pytest.mark.parametrize("model", ["wunderlich", "rod"])
 @pytest.mark.parametrize("ratio", [1.5, 2.5])
-def test_column_above_the_euler_load_is_the_buckled_pinned_elastica(model, ratio, quiet):
+def test_column_above_the_euler_load_is_the_buckled_pinned_elastica(model, ratio):
     """P/P_E = 1.5 and 2.5 from the first mode's cos perturbation, of amplitude the expected
     end rotation alpha (at 2.5, Newton does not find the elastica from 0.6 alpha): the pinned
     elastica whose end rotation alpha gives that P/P_E, with its end shortening and midspan
@@ -81,7 +81,7 @@ def test_column_above_the_euler_load_is_the_buckled_pinned_elastica(model, ratio
     P = ratio * euler_load(model)
     alpha = alpha_of_load(ratio)
     ref = exact.elastica_pinned(alpha)
-    sim = run(column(model, P, perturbation=alpha), None, report=quiet)
+    sim = run(column(model, P, perturbation=alpha), None)
     row = sim.summary["observables"][-1]
     errors = {
         "alpha": abs(np.radians(row["alpha_deg"]) - alpha) / alpha,
@@ -153,7 +153,7 @@ def test_good_sliding_ends_are_accepted():
 
 
 @pytest.mark.parametrize("ratio, negative", [(0.5, 0), (0.99, 0), (1.01, 1), (4.5, 3)])
-def test_straight_rod_column_loses_stability_at_the_euler_load(ratio, negative, quiet):
+def test_straight_rod_column_loses_stability_at_the_euler_load(ratio, negative):
     """The straight rod column under P = ratio P_E (its end sliding: force control): the
     constrained Hessian has one negative eigenvalue per in-plane mode n with n² P_E < P, and
     one per out-of-plane mode below P (the pins hold the rotation about e_z, so out of plane

@@ -36,7 +36,7 @@ def cantilever(model, n=24, degree=3):
 @pytest.mark.parametrize("model", ["sadowsky", "wunderlich", "rod"])
 def test_flat_cantilever_from_rest_is_the_elastica(model):
     scene, B = cantilever(model)
-    sim = run(scene, None, report=lambda *a: None)
+    sim = run(scene, None)
     assert sim.summary["converged"]
     last = sim.summary["observables"][-1]
     ref = elastica_cantilever(LOAD)
@@ -52,7 +52,7 @@ def test_flat_cantilever_from_rest_is_the_elastica(model):
 
 def test_flat_start_converges_quadratically():
     """The eta shift mu = |F| keeps Newton's rate: the last step ends in few iterations."""
-    sim = run(cantilever("sadowsky")[0], None, report=lambda *a: None)
+    sim = run(cantilever("sadowsky")[0], None)
     assert sim.steps[-1].iterations <= 6, [s.iterations for s in sim.steps]
 
 
@@ -77,7 +77,7 @@ def test_compression_from_rest_breaks_the_symmetry_and_is_the_clamped_elastica(m
         "mesh": {"elements": 32, "degree": 3},
         "output": {"xdmf": False, "picture": False, "observables": ["energy", "end_force"]},
     })
-    sim = run(scene, None, report=lambda *a: None)
+    sim = run(scene, None)
     assert sim.summary["converged"]
     obs = sim.summary["observables"]
     broken = obs[0].get("symmetry_broken")
@@ -107,7 +107,7 @@ def test_column_above_euler_load_leaves_the_straight_saddle(model):
         "mesh": {"elements": 24, "degree": 3},
         "output": {"xdmf": False, "picture": False, "observables": ["energy", "end_rotation"]},
     })
-    sim = run(scene, None, report=lambda *a: None)
+    sim = run(scene, None)
     assert sim.summary["converged"]
     below, crossing, above = sim.summary["observables"]  # P/P_c = 0.9, 1.2, 1.5
     assert below["end_rotation_angle"] < 1e-12 and "saddles_left" not in below, "stable below P_c"

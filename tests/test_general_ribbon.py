@@ -81,9 +81,9 @@ def _twisted_strip(general):
     return scene_from_dict(d)
 
 
-def test_general_model_reduces_to_wunderlich_on_the_twisted_strip(quiet):
-    rect = run(_twisted_strip(False), None, report=quiet)
-    gen = run(_twisted_strip(True), None, report=quiet)
+def test_general_model_reduces_to_wunderlich_on_the_twisted_strip():
+    rect = run(_twisted_strip(False), None)
+    gen = run(_twisted_strip(True), None)
     assert gen.formulation.general and not rect.formulation.general
     E0, E1 = rect.summary["energy"], gen.summary["energy"]
     print(f"energy rectangular {E0!r}, general {E1!r}, relative {abs(E1 / E0 - 1):.3e}")

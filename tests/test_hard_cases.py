@@ -31,7 +31,7 @@ import pytest
 from petsc4py import PETSc
 from scipy.optimize import brentq
 
-from fem_ribbon import exact
+from fem_ribbon import exact, logs
 from fem_ribbon.scene import SceneError, scene_from_dict
 from fem_ribbon.simulation import run
 from fem_ribbon.solver import SolveFailure
@@ -81,20 +81,19 @@ def run_case(path, out):
     Keys: name, expect, outcome ("converged", "stopped" or "crashed"), error (the message of a
     SolveFailure, SceneError or crash), error_type, sim (the Simulation or None), summary (as
     written to out/summary.json, NaN-checked, or None), summary_problem (text, or None), log
-    (the report lines) and wall_time_s.
+    (the lines the run logged, fem_ribbon.logs.capture) and wall_time_s.
     """
     path = Path(path)
     raw, expect = load_case(path)
-    log = []
-    report = lambda *a: log.append(" ".join(str(x) for x in a))
     res = {"name": path.stem, "expect": expect, "outcome": None, "error": None,
-           "error_type": None, "sim": None, "summary": None, "summary_problem": None, "log": log}
+           "error_type": None, "sim": None, "summary": None, "summary_problem": None, "log": []}
     solver = raw.get("solver", {})
     clear_petsc_options(solver.get("prefix", "ribbon_") if isinstance(solver, dict) else "ribbon_")
     t0 = time.perf_counter()
     try:
         scene = scene_from_dict(raw, source=str(path))
-        res["sim"] = run(scene, out, report=report)
+        with logs.capture() as res["log"]:
+            res["sim"] = run(scene, out)
         res["outcome"] = "converged" if res["sim"].summary["converged"] else "not converged"
     except SolveFailure as err:
         res.update(outcome="stopped", error=str(err), error_type="SolveFailure",
@@ -487,7 +486,7 @@ CHECKS = {f.__name__[len("check_"):]: f for f in (
     check_axial_buckling)}
 
 
-def test_scene_solver_options_do_not_leak_into_later_runs(quiet):
+def test_scene_solver_options_do_not_leak_into_later_runs():
     """A scene's solver.options belong to its run: a later scene without them must not get
     them.  (Today NonlinearSolver._set_options writes them into the process-wide PETSc options
     database under the prefix and never removes them: after a scene with
@@ -501,10 +500,9 @@ def test_scene_solver_options_do_not_leak_into_later_runs(quiet):
     def null_pivot_detection(sim):
         return sim.solver.snes.getKSP().getPC().getFactorMatrix().getMumpsIcntl(24)
 
-    assert null_pivot_detection(run(scene_from_dict(scene), None, report=quiet)) == 0
-    run(scene_from_dict(dict(scene, solver={"options": {"mat_mumps_icntl_24": 1}})), None,
-        report=quiet)
-    later = run(scene_from_dict(scene), None, report=quiet)
+    assert null_pivot_detection(run(scene_from_dict(scene), None)) == 0
+    run(scene_from_dict(dict(scene, solver={"options": {"mat_mumps_icntl_24": 1}})), None)
+    later = run(scene_from_dict(scene), None)
     assert null_pivot_detection(later) == 0, \
         "a scene without solver options got mat_mumps_icntl_24 = 1 from the previous run"
 

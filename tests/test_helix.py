@@ -31,7 +31,7 @@ def end_wrench(w):
     return force, moment
 
 
-def strain_error(model, n, quiet):
+def strain_error(model, n):
     if model == "rod":
         w = exact.rod_helix_wrench(3.0, 1.2, 1.0, 0.7)
         eta = 0.0
@@ -39,7 +39,7 @@ def strain_error(model, n, quiet):
         eta = 0.5
         w = exact.ribbon_helix_wrench(3.0, eta, 1.0, 0.05)
     force, moment = end_wrench(w)
-    sim = run(helix_scene(model, w["omega"], force, moment, n, eta), None, report=quiet)
+    sim = run(helix_scene(model, w["omega"], force, moment, n, eta), None)
     S = np.linspace(0.0, L, 41)
     v = sim.sampler.at(S)
     err = np.max(np.abs(v["omega"] - np.array(w["omega"])))
@@ -52,8 +52,8 @@ def strain_error(model, n, quiet):
 
 
 @pytest.mark.parametrize("model", ["wunderlich", "sadowsky", "rod"])
-def test_helix_strains_constant_and_exact(model, quiet):
-    errs = [strain_error(model, n, quiet) for n in (8, 16, 32)]
+def test_helix_strains_constant_and_exact(model):
+    errs = [strain_error(model, n) for n in (8, 16, 32)]
     strain, position, moment = np.array(errs).T
     assert strain[-1] < 1e-6 and position[-1] < 1e-5 and moment[-1] < 1e-6, errs
     rate = -np.polyfit(np.log([8, 16, 32]), np.log(position), 1)[0]

@@ -52,18 +52,18 @@ def test_jacobian_matches_finite_differences(model):
 
 
 @pytest.mark.parametrize("model", ["wunderlich", "sadowsky", "rod"])
-def test_jacobian_nonsingular_on_the_elastica_path(model, quiet):
+def test_jacobian_nonsingular_on_the_elastica_path(model):
     """No spurious multiplier modes: the smallest singular value stays well away from 0."""
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("dense check is serial")
     scene = load_scene(SCENE, ["mesh.elements=16", "mesh.degree=3", f"model={model}"])
-    sim = run(scene, None, report=quiet)
+    sim = run(scene, None)
     s = np.linalg.svd(dense_jacobian(sim.solver, sim.formulation), compute_uv=False)
     assert s[-1] / s[0] > 1e-9, f"condition number {s[0] / s[-1]:.3e}"
 
 
 @pytest.mark.parametrize("scene_file", ["twisted_strip/twisted_strip.toml", "helix/helix.toml"])
-def test_jacobian_nonsingular_on_ribbon_demos(scene_file, quiet):
+def test_jacobian_nonsingular_on_ribbon_demos(scene_file):
     """The same check on the clamped strip with eta' != 0 and on the helix (free end)."""
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("dense check is serial")
@@ -72,6 +72,6 @@ def test_jacobian_nonsingular_on_ribbon_demos(scene_file, quiet):
         path = ROOT / "fem_ribbon" / "scenes" / "helical_ribbon.toml"
     else:
         path = ROOT / "demos" / scene_file
-    sim = run(load_scene(path, overrides), None, report=quiet)
+    sim = run(load_scene(path, overrides), None)
     s = np.linalg.svd(dense_jacobian(sim.solver, sim.formulation), compute_uv=False)
     assert s[-1] / s[0] > 1e-9, f"condition number {s[0] / s[-1]:.3e}"

@@ -18,7 +18,7 @@ QUICK = ["load.ramp=[]", "load.steps=1", "load.relax=false", "output.xdmf=false"
 @pytest.fixture(scope="module")
 def band():
     scene = load_scene(ROOT / "demos" / "mobius" / "mobius.toml", QUICK + ["output.stability=true"])
-    return run(scene, None, report=lambda *a: None)
+    return run(scene, None)
 
 
 def test_relaxed_start_is_kept(band):

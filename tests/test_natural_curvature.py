@@ -29,9 +29,9 @@ def cantilever(model, kappa_r, n=16):
 
 
 @pytest.mark.parametrize("model", ["wunderlich", "sadowsky"])
-def test_cylindrical_ribbon_is_stress_free(model, quiet):
+def test_cylindrical_ribbon_is_stress_free(model):
     kappa_r = 2.0 * np.pi / L  # the natural shape closes into a ring
-    sim = run(cantilever(model, kappa_r), None, report=quiet)
+    sim = run(cantilever(model, kappa_r), None)
     v = sim.sampler.at(np.linspace(0, L, 21))
     assert np.max(np.abs(v["M"])) < 1e-9 and np.max(np.abs(v["R"])) < 1e-9
     assert np.max(np.abs(v["omega"][:, 0] - kappa_r)) < 1e-8 and np.max(np.abs(v["eta"])) < 1e-8
@@ -42,8 +42,8 @@ def test_cylindrical_ribbon_is_stress_free(model, quiet):
     assert np.linalg.norm(x[-1] - x[0]) < 1e-6
 
 
-def test_rod_with_natural_strains_is_stress_free(quiet):
-    sim = run(cantilever("rod", 3.0), None, report=quiet)
+def test_rod_with_natural_strains_is_stress_free():
+    sim = run(cantilever("rod", 3.0), None)
     v = sim.sampler.at(np.linspace(0, L, 21))
     assert np.max(np.abs(v["M"])) < 1e-9 and np.max(np.abs(v["R"])) < 1e-9
     assert np.allclose(v["omega"], [3.0, 0.0, 0.4], atol=1e-8)

@@ -12,10 +12,10 @@ HALF_TURNS_CRITICAL = 2 * np.sqrt(3) / C_OVER_B  # Michell: twist turns * C/B = 
 
 
 @pytest.mark.parametrize("half_turns", [2, 4, 6])
-def test_michell_twisted_ring(half_turns, quiet):
+def test_michell_twisted_ring(half_turns):
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("dense check is serial")
-    sim = run(ring_scene("rod", half_turns=half_turns, n=32, degree=3), None, report=quiet,
+    sim = run(ring_scene("rod", half_turns=half_turns, n=32, degree=3), None,
               initial=twisted_circle(half_turns * np.pi / L))
     ev = constrained_hessian_eigenvalues(sim.solver)
     tol = 1e-6 * np.abs(ev).max()
@@ -28,7 +28,7 @@ def test_michell_twisted_ring(half_turns, quiet):
         assert negative >= 1, ev
 
 
-def test_buckled_elastica_is_stable_and_reported(quiet):
+def test_buckled_elastica_is_stable_and_reported():
     """Displacement-controlled buckled elastica: a minimum; summary.json carries the check."""
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("dense check is serial")
@@ -37,18 +37,18 @@ def test_buckled_elastica_is_stable_and_reported(quiet):
     scene = load_scene(ROOT / "demos" / "elastica" / "elastica.toml",
                        ["mesh.elements=16", "load.steps=4", "output.stability=true",
                         "load.ramp=[{parameter='end.displacement', start=[0,0,0], stop=[-0.5,0,0]}]"])
-    sim = run(scene, None, report=quiet)
+    sim = run(scene, None)
     st = sim.summary["stability"]
     assert st["negative"] == 0 and len(st["lowest_eigenvalues"]) == 8
 
 
-def test_modes_are_constrained_eigenvectors(quiet):
+def test_modes_are_constrained_eigenvectors():
     """The modes returned with vectors=True satisfy the constraints and give their eigenvalue."""
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("dense check is serial")
     from fem_ribbon import compat
     from fem_ribbon.stability import constrained_hessian_modes
-    sim = run(ring_scene("rod", half_turns=2, n=32, degree=3), None, report=quiet,
+    sim = run(ring_scene("rod", half_turns=2, n=32, degree=3), None,
               initial=twisted_circle(2 * np.pi / L))
     values, shares, modes = constrained_hessian_modes(sim.solver, 3, vectors=True)
     A = compat.create_matrix(sim.solver.J_form)
@@ -64,7 +64,7 @@ def test_modes_are_constrained_eigenvectors(quiet):
         assert np.abs(Jm[~primal]).max() < 1e4 * eps * scale  # includes the constraint rows B m
 
 
-def test_a_saddle_that_cannot_be_left_is_kept_and_reported(quiet):
+def test_a_saddle_that_cannot_be_left_is_kept_and_reported():
     """Michell's ring past the critical twist: the descents along its unstable mode come back
     to the saddle or end on a ring whose centre-line passed through itself (Lk 3 -> 1: the
     model has no contact), which escape_saddle does not keep; so the load step keeps the
@@ -83,7 +83,7 @@ def test_a_saddle_that_cannot_be_left_is_kept_and_reported(quiet):
         "load": {"steps": 1, "ramp": [{"parameter": "rod.natural_strains", "start": zero,
                                        "stop": zero}]},
         "output": {"observables": ["energy"], "stability": True}})
-    sim = run(scene, None, report=quiet, initial=twisted_circle(6 * np.pi / L))
+    sim = run(scene, None, initial=twisted_circle(6 * np.pi / L))
     last = sim.summary["observables"][-1]
     assert last["negative"] >= 1, last["lowest_eigenvalues"]
     assert [d["escaped"] for d in last["saddles_left"]] == [False]

@@ -47,7 +47,7 @@ def _same_table(a, b):
 @pytest.fixture(scope="module")
 def serial(tmp_path_factory):
     out = tmp_path_factory.mktemp("serial")
-    rows = run_sweep(SCENE, [WIDTHS], out, BASE, chunk=2, report=lambda *a: None)
+    rows = run_sweep(SCENE, [WIDTHS], out, BASE, chunk=2)
     return out, rows
 
 
@@ -72,7 +72,7 @@ def test_parse_param_ranges_and_lists():
 def test_bad_parameters_are_refused_before_any_solve(param, words, tmp_path):
     out = tmp_path / "sweep"
     with pytest.raises(SceneError) as err:
-        run_sweep(SCENE, [param], out, BASE, report=lambda *a: None)
+        run_sweep(SCENE, [param], out, BASE)
     for w in words:
         assert w in str(err.value), str(err.value)
     assert not out.exists()  # nothing was solved, nothing written
@@ -122,14 +122,14 @@ def test_resume_skips_done_cases_and_gives_the_same_table(serial, tmp_path):
     (out / "case_0002").mkdir()
     (out / "case_0002" / "failed.json").write_text(json.dumps({"error": "TimeoutError"}))
     kept = (out / "case_0000" / "summary.json").stat().st_mtime_ns
-    rows = run_sweep(SCENE, [WIDTHS], out, BASE, chunk=2, report=lambda *a: None)
+    rows = run_sweep(SCENE, [WIDTHS], out, BASE, chunk=2)
     meta = json.loads((out / "sweep.json").read_text())
     assert meta["cases_solved"] == 3 and meta["cases_skipped"] == 1
     assert (out / "case_0000" / "summary.json").stat().st_mtime_ns == kept
     assert not list(out.glob(".case_*"))
     _same_table(serial[1], rows)
     with pytest.raises(SceneError, match="other arguments"):  # another sweep into the same DIR
-        run_sweep(SCENE, ["ribbon.width=0.01:0.04:5"], out, BASE, report=lambda *a: None)
+        run_sweep(SCENE, ["ribbon.width=0.01:0.04:5"], out, BASE)
 
 
 KILL_AXES = [WIDTHS, "ribbon.poisson_ratio=0,0.3"]  # 8 cases
@@ -172,7 +172,7 @@ def test_a_killed_sweep_resumes_to_the_same_table(tmp_path):
         pytest.skip("mpirun not installed")
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    whole = run_sweep(SCENE, KILL_AXES, tmp_path / "whole", BASE, chunk=1, report=lambda *a: None)
+    whole = run_sweep(SCENE, KILL_AXES, tmp_path / "whole", BASE, chunk=1)
     out = tmp_path / "killed"
     job = subprocess.Popen(_sweep_command(out, mpi=True), env=env, start_new_session=True,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -222,17 +222,17 @@ def test_a_failed_case_is_recorded_and_the_others_complete(tmp_path):
     (["model=rod", "rod.natural_strains=[0.5, 0.0, 0.0]"],
      [["rod.bending_stiffness=[2.0, 1.5]"], ["rod.twisting_stiffness=0.5", "ribbon.length=0.8"]]),
 ])
-def test_retargeted_formulation_gives_the_fresh_answer(base, changes, quiet):
+def test_retargeted_formulation_gives_the_fresh_answer(base, changes):
     """simulation.run(reuse=...) on another width, length, ν or stiffness: no form is built
     again, and the energy is that of a fresh formulation."""
     ramp = '[{parameter = "end.displacement", start = [0.0, 0.0, 0.0], stop = [-0.5, 0.0, 0.0]}]'
     opts = BASE + ["mesh.degree=2", "load.steps=4", f"load.ramp={ramp}"] + base
-    previous = run(load_scene(SCENE, opts), None, comm=MPI.COMM_SELF, report=quiet)
+    previous = run(load_scene(SCENE, opts), None, comm=MPI.COMM_SELF)
     energies = {previous.summary["energy"]}
     for extra in changes:
         scene = load_scene(SCENE, opts + extra)
-        fresh = run(scene, None, comm=MPI.COMM_SELF, report=quiet)
-        reused = run(scene, None, comm=MPI.COMM_SELF, report=quiet, reuse=previous)
+        fresh = run(scene, None, comm=MPI.COMM_SELF)
+        reused = run(scene, None, comm=MPI.COMM_SELF, reuse=previous)
         assert reused.formulation is previous.formulation and reused.summary["wall_time_s"]["jit"] == 0
         assert reused.summary["energy"] == pytest.approx(fresh.summary["energy"], rel=1e-11)
         energies.add(round(fresh.summary["energy"], 8))
@@ -240,9 +240,9 @@ def test_retargeted_formulation_gives_the_fresh_answer(base, changes, quiet):
     assert len(energies) == len(changes) + 1  # every change changed the answer
 
 
-def test_another_mesh_is_not_retargeted(quiet):
-    a = run(load_scene(SCENE, BASE + ["load.steps=2"]), None, comm=MPI.COMM_SELF, report=quiet)
+def test_another_mesh_is_not_retargeted():
+    a = run(load_scene(SCENE, BASE + ["load.steps=2"]), None, comm=MPI.COMM_SELF)
     scene = load_scene(SCENE, ["mesh.elements=12", "load.steps=2"])
     assert not a.formulation.retarget(scene)
-    b = run(scene, None, comm=MPI.COMM_SELF, report=quiet, reuse=a)
+    b = run(scene, None, comm=MPI.COMM_SELF, reuse=a)
     assert b.formulation is not a.formulation

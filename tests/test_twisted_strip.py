@@ -14,10 +14,9 @@ SCENE = ROOT / "demos" / "twisted_strip" / "twisted_strip.toml"
 
 @pytest.fixture(scope="module")
 def energies():
-    quiet = lambda *a: None
     out = {}
     for n in (16, 32, 64):
-        sim = run(load_scene(SCENE, [f"mesh.elements={n}"]), None, report=quiet)
+        sim = run(load_scene(SCENE, [f"mesh.elements={n}"]), None)
         assert sim.summary["converged"]
         out[n] = (sim.summary["energy"], sim)
     return out
@@ -52,16 +51,15 @@ def test_energy_matches_independent_solve_bvp(energies):
 def test_bounded_slope_matches_direct_and_holds_its_box(energies):
     """mesh.eta_slope = "bounded": with the box inactive it is the same equilibrium as eta'
     itself; with the box cutting the slope, |eta' W| stays within it and E can only rise."""
-    quiet = lambda *a: None
     E_direct, direct = energies[32]
     eps = np.finfo(float).eps
-    sim = run(load_scene(SCENE, ["mesh.elements=32", "mesh.eta_slope=bounded"]), None, report=quiet)
+    sim = run(load_scene(SCENE, ["mesh.elements=32", "mesh.eta_slope=bounded"]), None)
     assert sim.summary["converged"]
     assert abs(sim.summary["energy"] - E_direct) < 1e6 * eps * abs(E_direct)
     u_max = 0.5 * direct.summary["observables"][-1]["max_abs_eta_prime_w"]
     bound = 0.9 * u_max
     boxed = run(load_scene(SCENE, ["mesh.elements=32", "mesh.eta_slope=bounded",
-                                   f"mesh.slope_bound={bound}"]), None, report=quiet)
+                                   f"mesh.slope_bound={bound}"]), None)
     assert boxed.summary["converged"]
     fm = boxed.formulation
     assert len(fm.active_bound_dofs()) > 0

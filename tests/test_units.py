@@ -27,7 +27,7 @@ def dimensionless_run(L, D):
     W = TWIN.ribbon.width * L
     scales = Scales(L, D * W)
     scene = scene_from_dict(dimensional(TWIN, scales).as_dict())  # validated like a user's file
-    sim = run(scene, None, report=lambda *a: None)
+    sim = run(scene, None)
     assert sim.summary["converged"], (L, D)
     last = sim.summary["observables"][-1]
     return {"iterations": [s.iterations for s in sim.steps],

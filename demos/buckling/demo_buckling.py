@@ -47,9 +47,11 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
+from fem_ribbon import logs
 from fem_ribbon.scene import load_scene
 from fem_ribbon.simulation import run
 
+logs.configure()  # the run's lines on the console: the library prints nothing itself
 here = Path(__file__).resolve().parent
 out = Path(os.environ.get("FEM_RIBBON_DEMO_OUT", "out")) / "buckling"
 scene = load_scene(here / "buckling.toml", sys.argv[1:])

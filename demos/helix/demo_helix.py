@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from fem_ribbon import exact, kinematics as kin
+from fem_ribbon import exact, kinematics as kin, logs
 from fem_ribbon.scene import apply_overrides, scene_from_dict
 import tomllib
 
@@ -50,6 +50,7 @@ moment = sum(helix["M"][i] * d[i][:, 1] for i in range(3))
 # The scene [helix.toml](helix.toml) has the ribbon and the mesh; the wrench is added here.
 
 # +
+logs.configure()  # the run's lines on the console: the library prints nothing itself
 here = Path(__file__).resolve().parent
 raw = tomllib.loads((here / "helix.toml").read_text())
 raw["end"].update(force=force.tolist(), moment=moment.tolist())

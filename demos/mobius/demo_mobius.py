@@ -85,11 +85,13 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
+from fem_ribbon import logs
 from fem_ribbon.scene import load_scene
 from fem_ribbon.simulation import run
 from fem_ribbon.solver import SolveFailure
 from fem_ribbon.starts import from_state
 
+logs.configure()  # the run's lines on the console: the library prints nothing itself
 here = Path(__file__).resolve().parent
 out = Path(os.environ.get("FEM_RIBBON_DEMO_OUT", "out")) / "mobius"
 out.mkdir(parents=True, exist_ok=True)
