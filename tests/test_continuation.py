@@ -37,7 +37,7 @@ def pinned_column(n=24, follow=(1, 2)):
                          "follow": list(follow)}})
 
 
-def test_euler_buckling_loads_and_branches(quiet, tmp_path):
+def test_euler_buckling_loads_and_branches(tmp_path):
     """Euler's first two loads P/P_E = 1 and 4 located to 1e-8; the branch followed from the
     first is stable where it starts (the buckled column), the one from the second has one
     negative eigenvalue (the first mode); both leave the straight state; the branch files and

@@ -85,7 +85,7 @@ def test_a_continuation_that_cannot_leave_its_start_fails(tmp_path):
     out = tmp_path / "out"
     r = cli("run", str(path), "--out", str(out), "-ribbon_snes_max_it", "2")
     assert r.returncode == 1, r.stdout + r.stderr
-    assert "FAILED" in r.stdout and "NOT converged" in r.stdout, r.stdout
+    assert "ERROR: fem_ribbon: FAILED" in r.stderr and "NOT converged" in r.stdout, r.stdout
     if MPI.COMM_WORLD.rank != 0:
         return
     s = json.loads((out / "summary.json").read_text())
