@@ -123,13 +123,12 @@ def solve_row(case, disc, n, keep=False):
     from fem_ribbon.solver import SolveFailure
     scene = load_scene(case.scene, overrides(case, disc, n))
     row = {"case": case.name, "disc": disc.label, "degree": disc.degree, "elements": n}
-    quiet = lambda *a: None
     try:
         t0 = time.perf_counter()
-        sim = run(scene, None, report=quiet)
+        sim = run(scene, None)
         first = time.perf_counter() - t0
         t0 = time.perf_counter()
-        again = run(scene, None, report=quiet, reuse=sim)
+        again = run(scene, None, reuse=sim)
         warm = time.perf_counter() - t0
     except SolveFailure as failure:
         row.update(failed=str(failure)[:300], dofs=failure.simulation.summary["dofs"])
@@ -189,7 +188,7 @@ def probe(name, label, n):
     from fem_ribbon.simulation import run
     case = CASES[name]
     disc = next(d for d in case.discs if d.label == label)
-    s = run(load_scene(case.scene, overrides(case, disc, n)), None, report=lambda *a: None).summary
+    s = run(load_scene(case.scene, overrides(case, disc, n)), None).summary
     print(json.dumps({"jit_s": s["wall_time_s"]["jit"], "solve_s": s["wall_time_s"]["solve"],
                       "elements": n}))
 

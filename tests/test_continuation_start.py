@@ -58,10 +58,10 @@ max_newton = 1
 """
 
 
-def test_flat_clamped_strip_continuation_leaves_the_rest_state(quiet):
+def test_flat_clamped_strip_continuation_leaves_the_rest_state():
     """The branch leaves t = 0 by the opening step and goes on by arclength; every point is the
     clamped elastica (end force against its closed form)."""
-    sim = run(scene_from_dict(shortened_strip()), None, report=quiet)
+    sim = run(scene_from_dict(shortened_strip()), None)
     assert sim.summary["converged"]
     branch = sim.summary["continuation"]["branches"][0]
     assert branch["failure"] is None and branch["points"] == 5, branch
@@ -85,7 +85,7 @@ def test_a_continuation_that_cannot_leave_its_start_fails(tmp_path):
     out = tmp_path / "out"
     r = cli("run", str(path), "--out", str(out), "-ribbon_snes_max_it", "2")
     assert r.returncode == 1, r.stdout + r.stderr
-    assert "FAILED" in r.stdout and "NOT converged" in r.stdout, r.stdout
+    assert "ERROR: fem_ribbon: FAILED" in r.stderr and "NOT converged" in r.stdout, r.stdout
     if MPI.COMM_WORLD.rank != 0:
         return
     s = json.loads((out / "summary.json").read_text())

@@ -31,7 +31,7 @@ def _without_choice(scene):
 
 
 def _solve(d):
-    return run(scene_from_dict(copy.deepcopy(d)), None, report=lambda *a: None).summary
+    return run(scene_from_dict(copy.deepcopy(d)), None).summary
 
 
 def _strip(model, W, n=12):
