@@ -58,7 +58,7 @@ def diagnostics(fm, solver, sampler, stations):
 
 
 def run(case, elements, delta, turns, ds, ds_max, ds_min, max_points, eigenvalues, metric="primal",
-        report=print):
+        report=print, mesh=None):
     """Stage 1, then the main branch with diagnostics; the record."""
     from fem_ribbon.continuation import Continuation, ContinuationSettings
     from fem_ribbon.formulation import Formulation
@@ -66,7 +66,8 @@ def run(case, elements, delta, turns, ds, ds_max, ds_min, max_points, eigenvalue
     from fem_ribbon.problem import Problem
     from fem_ribbon.solver import NonlinearSolver
     label, path, overrides = CASES[case]
-    overrides = {**overrides, "mesh": {**overrides.get("mesh", {}), "elements": elements}}
+    overrides = {**overrides, "mesh": {**overrides.get("mesh", {}), **(mesh or {}),
+                                       "elements": elements}}
     angle_max = 2.0 * np.pi * turns
     short, twist = stages(SCENES / path, overrides, delta, angle_max, 10)
     t0 = time.perf_counter()
@@ -111,7 +112,8 @@ def run(case, elements, delta, turns, ds, ds_max, ds_min, max_points, eigenvalue
     specials = [{"kind": sp.kind, "twist": sp.t * angle_max, "t_error": sp.t_error * angle_max,
                  "negative_before": sp.negative_before, "negative_after": sp.negative_after,
                  "located": sp.state is not None} for sp in cont.specials]
-    return {"label": label, "elements": elements, "delta_over_L": delta, "angle_max": angle_max,
+    return {"label": label, "elements": elements, "mesh": mesh or {}, "delta_over_L": delta,
+            "angle_max": angle_max,
             "ds": ds, "ds_max": ds_max, "metric": metric, "ds_min": ds_min, "points": points, "specials": specials,
             "stop_reason": branch.stop_reason, "failed_steps": [m for m in lines if "failed" in m],
             "wall_time_s": time.perf_counter() - t0}
@@ -146,6 +148,18 @@ def start_modes(case, elements, delta, count=3):
     return {"label": label, "elements": elements, "modes": rows}
 
 
+def mesh_settings(text):
+    """{key: value} of 'key=value,...' (numbers as floats)."""
+    out = {}
+    for item in filter(None, text.split(",")):
+        key, value = item.split("=")
+        try:
+            out[key] = float(value)
+        except ValueError:
+            out[key] = value
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", type=int, default=2)
@@ -159,6 +173,8 @@ def main():
     ap.add_argument("--eigenvalues", type=int, default=6)
     ap.add_argument("--metric", default="primal", help="the arclength metric: primal or dofs")
     ap.add_argument("--out", default="")
+    ap.add_argument("--mesh", default="", help="further [mesh] settings, e.g. "
+                    "end_grading=2,developability=collocated")
     ap.add_argument("--modes", default="", help="meshes, e.g. 24,48,96: only the untwisted "
                     "arch's lowest modes (start_modes) and the fitted rate of their eigenvalue")
     args = ap.parse_args()
@@ -176,7 +192,7 @@ def main():
                                      "fitted_rate": rate, "runs": rows})
         return
     rec = run(args.case, args.elements, args.delta, args.turns, args.ds, args.ds_max, args.ds_min,
-              args.max_points, args.eigenvalues, args.metric)
+              args.max_points, args.eigenvalues, args.metric, mesh=mesh_settings(args.mesh))
     print(f"{rec['label']} N={args.elements}: stopped: {rec.get('stop_reason')} "
           f"[{rec.get('wall_time_s', 0):.0f} s]")
     if args.out:

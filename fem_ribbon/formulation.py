@@ -44,11 +44,23 @@ from .slope import slope_strategy
 from .spaces import MixedSpace
 from .units import nondimensional, scales_of
 
-__all__ = ["Formulation", "graded_vertices", "shape_key", "RETARGETABLE", "START", "END"]
+__all__ = ["Formulation", "graded_vertices", "end_graded_vertices", "shape_key", "RETARGETABLE", "START", "END"]
 
 
 def _vec(f, n):
     return tuple(f[i] for i in range(n))
+
+
+def end_graded_vertices(n, L, p):
+    """n + 1 vertices on [0, L] crowded towards both ends by the power p (p = 1: uniform).
+
+    Each half maps xi in [0, 1] to (L/2) xi^p from its end, so the end elements shrink like
+    (1/n)^p: local refinement for a boundary layer (eta at a clamp, where eta = 0 is held).
+    """
+    if p == 1.0:
+        return None
+    xi = np.linspace(-1.0, 1.0, n + 1)
+    return 0.5 * L * (1.0 + np.sign(xi) * (1.0 - (1.0 - np.abs(xi)) ** p))
 
 
 def graded_vertices(n, L, centre, p):
@@ -128,7 +140,9 @@ class Formulation:
         self.degree = k = m.degree
         self.length = L = scene.length
         self.mesh = compat.interval_mesh_3d(comm, m.elements, L,
-                                            graded_vertices(m.elements, L, m.refine_at, m.grading))
+                                            graded_vertices(m.elements, L, m.refine_at, m.grading)
+                                            if m.end_grading == 1.0
+                                            else end_graded_vertices(m.elements, L, m.end_grading))
         self.kappa_g = scene.ribbon.geodesic_curvature if self.is_ribbon else 0.0
         self.closed = scene.closure.closed
         self.half_turns = scene.closure.half_turns
