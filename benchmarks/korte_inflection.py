@@ -1,5 +1,5 @@
 """Diagnostic: the untwisted arch of the clamped twisted strip (benchmarks/korte_branch.py) at
-its two inflection points, per mesh and per mesh.developability.
+its two inflection points, per mesh (and per further [mesh] settings).
 
 At the arch's inflection points omega1 = 0, so the developable models' energy does not see eta
 there, and omega3 = eta omega1 is all that ties the twist to eta.  Per mesh: the lowest
@@ -8,7 +8,10 @@ discretisation) and in the dof metric, the shares of the lowest mode, and the fi
 the lowest eigenvalue with N.  path_at: the energy and max |eta' W| at fixed end rotations
 (natural-parameter steps), the data of benchmarks/results/korte_end_grading_path.json.
     PYTHONPATH=$PWD:$PWD/benchmarks .venv/bin/python benchmarks/korte_inflection.py \
-        --case 2 --meshes 32,48,64,96 --developability projected,collocated [--out ...]
+        --case 2 --meshes 32,48,64,96 [--mesh end_grading=2] [--out ...]
+benchmarks/results/korte_inflection_arch.json also holds mesh.developability = "collocated",
+an option of commit 54b9913 (the constraint collocated at the Gauss-Lobatto points), since
+removed: it adds a mesh-dependent soft mode (benchmarks/results/korte_inflection.md).
 """
 import argparse
 import time
@@ -21,29 +24,27 @@ from korte_branch import CASES
 from korte_twisted_strip import SCENES, stages
 
 
-def arch_modes(case, elements, delta, developability, count=4):
+def arch_modes(case, elements, delta, mesh=None, count=4):
     """Stage 1, then stage 2's start solved at zero twist; its lowest eigenvalues in both metrics."""
     from fem_ribbon.formulation import Formulation
     from fem_ribbon.problem import Problem
     from fem_ribbon.solver import NonlinearSolver
     from fem_ribbon.stability import constrained_hessian_modes
     label, path, overrides = CASES[case]
-    mesh = {**overrides.get("mesh", {}), "elements": elements, "developability": developability}
-    overrides = {**overrides, "mesh": mesh}
+    mesh = mesh or {}
+    overrides = {**overrides, "mesh": {**overrides.get("mesh", {}), **mesh, "elements": elements}}
     short, twist = stages(SCENES / path, overrides, delta, 2.0 * np.pi, 10)
     t0 = time.perf_counter()
     arch, err = run_or_stop(short)
     if err:
-        return {"label": label, "elements": elements, "developability": developability,
-                "stage1_failure": err}
+        return {"label": label, "elements": elements, "mesh": mesh, "stage1_failure": err}
     fm = Formulation(twist, MPI.COMM_SELF)
     fm.interpolate_from(arch.formulation)
     solver = NonlinearSolver(fm, twist.solver.prefix, twist.solver.options)
     problem = Problem(fm, solver)
     problem.set_parameter(0.0)
     ok, *_ = solver.solve()
-    rec = {"label": label, "elements": elements, "developability": developability,
-           "converged": bool(ok)}
+    rec = {"label": label, "elements": elements, "mesh": mesh, "converged": bool(ok)}
     for metric in ("shape", "dofs"):
         values, shares = constrained_hessian_modes(solver, count, metric=metric)
         rec[metric] = {"lowest_eigenvalues": [float(v) for v in values],
@@ -94,28 +95,26 @@ def rate(rows, metric):
 
 
 def main():
+    from korte_stop import mesh_settings
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", type=int, default=2)
     ap.add_argument("--meshes", default="32,48,64,96")
     ap.add_argument("--delta", type=float, default=0.1)
-    ap.add_argument("--developability", default="projected,collocated")
+    ap.add_argument("--mesh", default="", help="further [mesh] settings, e.g. end_grading=2")
     ap.add_argument("--out", default="")
     args = ap.parse_args()
-    out = {}
-    for dev in args.developability.split(","):
-        rows = [arch_modes(args.case, int(n), args.delta, dev) for n in args.meshes.split(",")]
-        for r in rows:
-            print(f"{r['label']} {dev} N={r['elements']}: shape "
-                  + ", ".join(f"{v:.5e}" for v in r["shape"]["lowest_eigenvalues"])
-                  + " | dofs " + ", ".join(f"{v:.4e}" for v in r["dofs"]["lowest_eigenvalues"])
-                  + f" | lowest mode (shape) {r['shape']['lowest_mode_shares']}")
-        fit = {m: rate(rows, m) for m in ("shape", "dofs")}
-        print(f"{dev}: lowest eigenvalue ~ N^-p, p = {fit}")
-        out[dev] = {"runs": rows, "fitted_rate": fit}
+    mesh = mesh_settings(args.mesh)
+    rows = [arch_modes(args.case, int(n), args.delta, mesh) for n in args.meshes.split(",")]
+    for r in rows:
+        print(f"{r['label']} {mesh} N={r['elements']}: shape "
+              + ", ".join(f"{v:.5e}" for v in r["shape"]["lowest_eigenvalues"])
+              + " | dofs " + ", ".join(f"{v:.4e}" for v in r["dofs"]["lowest_eigenvalues"]))
+    fit = {m: rate(rows, m) for m in ("shape", "dofs")}
+    print(f"lowest eigenvalue ~ N^-p, p = {fit}")
     if args.out:
         write_results(args.out, {"benchmark": "the untwisted arch's lowest constrained-Hessian "
-                                 "eigenvalues by mesh.developability", "case": CASES[args.case][0],
-                                 "delta_over_L": args.delta, **out})
+                                 "eigenvalues", "case": CASES[args.case][0], "mesh": mesh,
+                                 "delta_over_L": args.delta, "runs": rows, "fitted_rate": fit})
 
 
 if __name__ == "__main__":

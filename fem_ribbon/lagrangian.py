@@ -67,15 +67,10 @@ def ribbon_constraints(fm):
     if not fm.has_eta:  # sadowsky_corrected: −lambda_g C_g only
         return f["lam_g"] * (omega[1] - fm.kappa_g) * fm.dx
     lam, eta = f["lam"], f["eta"]
-    geodesic = lam[0] * (omega[1] - fm.kappa_g) * fm.dx
-    developable = lam[1] * (omega[2] - eta * omega[0])
-    # projected: omega3 is the DG_{k-1} projection of eta omega1, which need not vanish where
-    # omega1 does (an inflection point inside an element): the strip may twist there with a
-    # bounded eta, which the continuum forbids.  collocated: omega3 = eta omega1 at the k
-    # Gauss-Lobatto points of each element (as many as lambda_d has dofs there)
-    if fm.scene.mesh.developability == "collocated":
-        return geodesic + developable * fm.dx_slope
-    return geodesic + developable * fm.dx
+    # tested against DG_{k-1} (an L² projection), not collocated: collocating omega3 = eta
+    # omega1 at the Gauss-Lobatto points adds a soft mode at the inflection points of an arch
+    # that the projection does not have (benchmarks/results/korte_inflection.md)
+    return (lam[0] * (omega[1] - fm.kappa_g) + lam[1] * (omega[2] - eta * omega[0])) * fm.dx
 
 
 def proximal(fm):

@@ -294,10 +294,6 @@ def _check_mesh(s):
     if m.end_grading != 1.0 and m.refine_at is not None and m.grading != 1.0:
         fail("mesh.end_grading", "grades towards the ends: not with a grading towards "
                                  "mesh.refine_at (set one of mesh.grading, mesh.end_grading to 1)")
-    if m.developability != "projected" and not (s.has_eta and m.degree >= 2):
-        # k = 1: lambda_d in DG_0 has one dof per element, two Gauss-Lobatto points
-        fail("mesh.developability", f"{m.developability!r} is for ribbons with eta "
-                                    "(model 'sadowsky' or 'wunderlich') and mesh.degree >= 2")
     return s
 
 

@@ -131,11 +131,6 @@ class Mesh:
         0.0, "β/stiffness: adds 2β|q' − ½ q ω|² (≈ (β/2)|Ω(q) − ω|², a polynomial, so "
         "integrated exactly), charging frame rotation inside an element that the DG strains do "
         "not see (needed by energy descents)", low=0.0)
-    developability: str = param(
-        "projected", "how the developability constraint ω3 = η ω1 is imposed (ribbons with η): "
-        "`projected`, tested against the DG multiplier space; `collocated`, at the element "
-        "ends (Gauss–Lobatto points), so it holds pointwise there, also where ω1 = 0",
-        choices=("projected", "collocated"))
     refine_at: float = param(None, "S where the mesh is graded (e.g. a Möbius flat point)", "m",
                              kind="number", optional=True, low=0.0, high="ribbon.length",
                              low_open=True, high_open=True)

@@ -28,7 +28,7 @@ MESHES = (16, 24, 32)
 def arches():
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("serial: dense eigenvalues compared across meshes")
-    return [arch_modes(2, n, 0.1, "projected", count=2) for n in MESHES]
+    return [arch_modes(2, n, 0.1, count=2) for n in MESHES]
 
 
 def test_arch_lowest_shape_eigenvalues_converge(arches):
