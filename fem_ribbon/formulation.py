@@ -44,7 +44,8 @@ from .slope import slope_strategy
 from .spaces import MixedSpace
 from .units import nondimensional, scales_of
 
-__all__ = ["Formulation", "graded_vertices", "end_graded_vertices", "shape_key", "RETARGETABLE", "START", "END"]
+__all__ = ["Formulation", "graded_vertices", "end_graded_vertices", "shape_key", "RETARGETABLE",
+           "START", "END"]
 
 
 def _vec(f, n):
@@ -77,6 +78,13 @@ def graded_vertices(n, L, centre, p):
     left = centre * (1.0 - (1.0 - xi_l) ** p)
     right = centre + (L - centre) * xi_r ** p
     return np.concatenate([left, right[1:]])
+
+
+def _vertices(m, L):
+    """The mesh's vertices for the scene's [mesh] table m (None: uniform)."""
+    if m.end_grading != 1.0:  # scene_rules refuses it together with a grading at refine_at
+        return end_graded_vertices(m.elements, L, m.end_grading)
+    return graded_vertices(m.elements, L, m.refine_at, m.grading)
 
 
 # Scene keys whose values live in Constants (Formulation.c): scenes that differ only in these,
@@ -139,10 +147,7 @@ class Formulation:
         m = scene.mesh
         self.degree = k = m.degree
         self.length = L = scene.length
-        self.mesh = compat.interval_mesh_3d(comm, m.elements, L,
-                                            graded_vertices(m.elements, L, m.refine_at, m.grading)
-                                            if m.end_grading == 1.0
-                                            else end_graded_vertices(m.elements, L, m.end_grading))
+        self.mesh = compat.interval_mesh_3d(comm, m.elements, L, _vertices(m, L))
         self.kappa_g = scene.ribbon.geodesic_curvature if self.is_ribbon else 0.0
         self.closed = scene.closure.closed
         self.half_turns = scene.closure.half_turns

@@ -68,8 +68,8 @@ def ribbon_constraints(fm):
         return f["lam_g"] * (omega[1] - fm.kappa_g) * fm.dx
     lam, eta = f["lam"], f["eta"]
     # tested against DG_{k-1} (an L² projection), not collocated: collocating omega3 = eta
-    # omega1 at the Gauss-Lobatto points adds a soft mode at the inflection points of an arch
-    # that the projection does not have (benchmarks/results/korte_inflection.md)
+    # omega1 at the Gauss-Lobatto points adds a mesh-dependent soft mode to an arch whose
+    # spectrum the projection converges (benchmarks/results/korte_inflection.md)
     return (lam[0] * (omega[1] - fm.kappa_g) + lam[1] * (omega[2] - eta * omega[0])) * fm.dx
 
 
