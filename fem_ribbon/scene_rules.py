@@ -346,6 +346,9 @@ def _check_mesh(s):
     if m.eta_slope != "direct" and (s.model != "wunderlich" or not s.is_rectangular):
         fail("mesh.eta_slope", f"{m.eta_slope!r} is for rectangular Wunderlich ribbons: "
                                "ribbon.geodesic_curvature = 0 and no edge offsets")
+    if m.end_grading != 1.0 and m.refine_at is not None and m.grading != 1.0:
+        fail("mesh.end_grading", "grades towards the ends: not with a grading towards "
+                                 "mesh.refine_at (set one of mesh.grading, mesh.end_grading to 1)")
     return s
 
 

@@ -148,6 +148,8 @@ class Mesh:
                              low_open=True, high_open=True)
     grading: float = param(1.0, "power of the grading towards refine_at (1: uniform)",
                            low=1.0, high=4.0)
+    end_grading: float = param(1.0, "power of a grading towards both ends (1: uniform), e.g. "
+                               "for the boundary layer of eta at a clamp", low=1.0, high=4.0)
 
 
 @dataclasses.dataclass(frozen=True)
