@@ -3,7 +3,9 @@
 Written for dolfinx 0.5.2 (Debian 12); each helper falls back to the newer spelling when the
 old one is missing, so the rest of the package never checks a version.
 """
+import contextlib
 import logging
+from pathlib import Path
 
 import numpy as np
 import ufl
@@ -11,6 +13,7 @@ from mpi4py import MPI
 
 import dolfinx
 import dolfinx.fem
+import dolfinx.jit
 import dolfinx.fem.petsc
 import dolfinx.geometry
 import dolfinx.io
@@ -20,6 +23,8 @@ __all__ = [
     "interval_mesh_3d", "collapse", "locate_dofs_at", "interpolation_points", "quiet_jit_logs",
     "assemble_vector", "assemble_matrix", "apply_lifting", "set_bc", "create_vector",
     "create_matrix", "XDMFFile", "eval_at_points", "ufl_cell", "dolfinx_version", "is_discontinuous",
+    "JIT_COMPILE_ARGS", "configure_jit", "jit_options", "jit_guard", "form", "expression",
+    "function_space", "vector_function_space",
 ]
 
 dolfinx_version = dolfinx.__version__
@@ -61,6 +66,105 @@ class _BuildLogFilter(logging.Filter):
 
 
 quiet_jit_logs()
+
+# C compiler flags of the JIT.  The kernels are straight-line code; gcc's -O2 over -O1 is
+# mostly time spent compiling the large Jacobian kernel, for no gain in its assembly time
+# (benchmarks/cold_start.py measures both), while -O0 makes assembly slower.
+JIT_COMPILE_ARGS = ["-O1", "-g0"]
+
+
+def _jit_defaults():
+    """dolfinx's table of default JIT options {name: (value, doc)} (renamed after 0.5)."""
+    for name in ("DOLFINX_DEFAULT_JIT_PARAMETERS", "DOLFINX_DEFAULT_JIT_OPTIONS"):
+        table = getattr(dolfinx.jit, name, None)
+        if table is not None:
+            return table
+    return None  # pragma: no cover - a dolfinx without the table: its own defaults apply
+
+
+def configure_jit():
+    """Make JIT_COMPILE_ARGS dolfinx's default compiler flags (idempotent).
+
+    Set as the defaults, not passed per form, so that every form of the process (the
+    package's, the tests', the user's) compiles with the same flags into the same cache
+    entry (the flags are part of a module's name), and the user's dolfinx_jit_parameters.json,
+    which takes priority over the defaults, still overrides them.
+    """
+    table = _jit_defaults()
+    if table is not None and "cffi_extra_compile_args" in table:
+        _, doc = table["cffi_extra_compile_args"]
+        table["cffi_extra_compile_args"] = (list(JIT_COMPILE_ARGS), doc)
+
+
+configure_jit()
+
+
+def jit_options():
+    """The JIT options every compilation uses now (defaults < user < local files)."""
+    get = getattr(dolfinx.jit, "get_parameters", None) or getattr(dolfinx.jit, "get_options")
+    return get()
+
+
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - not POSIX: no lock (dolfinx's timeout only)
+    fcntl = None
+
+
+@contextlib.contextmanager
+def jit_guard(comm):
+    """Hold an exclusive lock on the JIT cache while rank 0 of `comm` compiles or loads.
+
+    A process that finds a module another one is compiling waits for it with dolfinx's
+    timeout (10 s) and then fails: two processes on an empty cache (a sweep's ranks, each on
+    its own communicator, or two runs at once) compiling the same large form.  Under the lock
+    the second waits for the first without a timeout, then loads its module.  Only rank 0 of
+    `comm` locks: dolfinx itself compiles on rank 0 alone while the others wait for it in a
+    collective, and they must not block on the lock meanwhile.  The lock is released when its
+    holder exits, however it exits.
+    """
+    if fcntl is None or comm.rank != 0:
+        yield
+        return
+    cache = Path(jit_options()["cache_dir"])
+    cache.mkdir(parents=True, exist_ok=True)
+    with open(cache / "fem_ribbon-jit.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def _comm_of(ufl_object):
+    """The communicator of the dolfinx mesh a UFL form or expression lives on."""
+    domain = ufl.domain.extract_unique_domain(ufl_object) if not isinstance(ufl_object, ufl.Form) \
+        else ufl_object.ufl_domain()
+    return domain.ufl_cargo().comm
+
+
+def form(ufl_form):
+    """dolfinx.fem.form of one UFL form, compiled under jit_guard."""
+    with jit_guard(_comm_of(ufl_form)):
+        return dolfinx.fem.form(ufl_form)
+
+
+def expression(ufl_expression, points):
+    """dolfinx.fem.Expression at reference points, compiled under jit_guard."""
+    with jit_guard(_comm_of(ufl_expression)):
+        return dolfinx.fem.Expression(ufl_expression, points)
+
+
+def function_space(mesh, element):
+    """dolfinx.fem.FunctionSpace (its element compiled under jit_guard)."""
+    with jit_guard(mesh.comm):
+        return dolfinx.fem.FunctionSpace(mesh, element)
+
+
+def vector_function_space(mesh, element, dim):
+    """dolfinx.fem.VectorFunctionSpace of `dim` components, compiled under jit_guard."""
+    with jit_guard(mesh.comm):
+        return dolfinx.fem.VectorFunctionSpace(mesh, element, dim=dim)
 
 
 def ufl_cell(gdim):

@@ -3,11 +3,10 @@ import functools
 
 import numpy as np
 import ufl
-from mpi4py import MPI
 
-import dolfinx.fem as fem
 
 from . import compat, exact, kinematics as kin
+from .functionals import Functionals
 from .units import FIELD_DIMENSIONS, ONE
 
 __all__ = ["Sampler", "observe", "linking"]
@@ -18,12 +17,18 @@ class Sampler:
     user's units (the formulation itself is dimensionless: fem_ribbon.units)."""
 
     def __init__(self, formulation):
-        self.fm = formulation
-        self._energy = fem.form(formulation.energy_density * formulation.dx)
-        self._potential = fem.form(formulation.energy_density * formulation.dx
-                                   + formulation.load_potential())
-        self._rotation_forms = None  # compiled on first use: most scenes never ask
-        self._twist_form = None
+        self.fm = fm = formulation
+        omega = fm.f["omega"]
+        gap = fm.quaternion_gap()
+        # one form for every scalar observable: a JIT module each would cost a C compilation
+        # each on a cold cache, while assembling the unused ones costs next to nothing
+        self._functionals = Functionals(fm.mesh, {
+            "energy": fm.energy_density * fm.dx,
+            "loads": fm.load_potential(),
+            "twist": omega[2] * fm.dx,
+            "unresolved": 4.0 * ufl.dot(gap, gap) * fm.dx,
+            "resolved": ufl.dot(omega, omega) * fm.dx,
+        })
 
     @property
     def scales(self):
@@ -67,20 +72,17 @@ class Sampler:
 
     def energy(self):
         """Elastic energy E = ∫ e dS [J]."""
-        return self.fm.comm.allreduce(fem.assemble_scalar(self._energy), op=MPI.SUM) \
-            * self.scales.energy
+        return self._functionals.values()["energy"] * self.scales.energy
 
     def potential(self):
         """Total potential energy E − Σ F·x of the dead end forces [J]: what a stable
         equilibrium minimises (dead end moments, not conservative, are left out)."""
-        return self.fm.comm.allreduce(fem.assemble_scalar(self._potential), op=MPI.SUM) \
-            * self.scales.energy
+        v = self._functionals.values()
+        return (v["energy"] + v["loads"]) * self.scales.energy
 
     def total_twist(self):
         """∫ omega3 dS [rad]: the frame's turns about the centre-line."""
-        if self._twist_form is None:
-            self._twist_form = fem.form(self.fm.f["omega"][2] * self.fm.dx)
-        return self.fm.comm.allreduce(fem.assemble_scalar(self._twist_form), op=MPI.SUM)
+        return self._functionals.values()["twist"]
 
     def frame_closes(self):
         """Whether d1(L) = ±d1(0) by the closure: a closure angle that is a multiple of π."""
@@ -99,15 +101,8 @@ class Sampler:
         turns inside the element at no energy cost (see Formulation, strain_penalty).  The
         polynomial form is integrated exactly, so a q passing through 0 inside an element shows.
         """
-        if self._rotation_forms is None:
-            fm = self.fm
-            omega = fm.f["omega"]
-            gap = fm.quaternion_gap()
-            self._rotation_forms = (fem.form(4.0 * ufl.dot(gap, gap) * fm.dx),
-                                    fem.form(ufl.dot(omega, omega) * fm.dx))
-        total = lambda f: self.fm.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM)
-        unseen, seen = (total(f) for f in self._rotation_forms)
-        return unseen / max(seen, 1e-300)
+        v = self._functionals.values()
+        return v["unresolved"] / max(v["resolved"], 1e-300)
 
 
 def _rotation_angle(q):

@@ -12,6 +12,7 @@ nu = 0 must converge, and its result is an equilibrium of the scene itself.
 """
 import dataclasses
 
+from . import compat
 
 __all__ = ["RelaxationResult", "escape_saddle", "relax"]
 
@@ -107,7 +108,7 @@ def proximal_curvature(formulation, mode):
     nu_c = fm.c["relaxation.viscosity"]
     u0, anchor0, nu0 = fm.u.x.array.copy(), fm.anchor.x.array.copy(), nu_c.value.copy()
     if getattr(fm, "_proximal_form", None) is None:
-        fm._proximal_form = fem.form(proximal(fm))
+        fm._proximal_form = compat.form(proximal(fm))
     try:
         fm.anchor.x.array[:] = u0
         fm.u.x.array[:] = u0 + mode

@@ -11,7 +11,6 @@ import numpy as np
 from petsc4py import PETSc
 
 import basix
-import dolfinx.fem as fem
 
 from . import compat
 from .scene import SceneError, held_taut, ramp_values
@@ -65,13 +64,13 @@ class NonlinearSolver:
     def __init__(self, formulation, prefix="ribbon_", options=None, command_line=None):
         self.fm = formulation
         t0 = time.perf_counter()
-        self.F_form = fem.form(formulation.residual)
-        self.J_form = fem.form(formulation.newton_jacobian)
+        self.F_form = compat.form(formulation.residual)
+        self.J_form = compat.form(formulation.newton_jacobian)
         self._domain_expr = None
         if formulation.is_ribbon and formulation.scene.model == "wunderlich":
             pts, _ = basix.make_quadrature(basix.CellType.interval, formulation.quadrature_degree)
             pts = np.concatenate([pts, [[0.0], [1.0]]])  # the nodes too: outputs live there
-            self._domain_expr = fem.Expression(formulation.striction_margin(), pts)
+            self._domain_expr = compat.expression(formulation.striction_margin(), pts)
         # with the slope variable s the energy is finite for every state, and the box on u keeps
         # every iterate inside: no Inf residual is needed (the margin, from eta, is reported)
         self.check_domain = (self._domain_expr is not None

@@ -21,7 +21,7 @@ class MixedSpace:
     def __init__(self, mesh, fields):
         self.names = [n for n, _ in fields]
         self.index = {n: i for i, n in enumerate(self.names)}
-        self.W = fem.FunctionSpace(mesh, ufl.MixedElement([e for _, e in fields]))
+        self.W = compat.function_space(mesh, ufl.MixedElement([e for _, e in fields]))
         self._collapsed = {}
 
     def split(self, u):
@@ -65,6 +65,6 @@ class MixedSpace:
         V, dofs = self.collapse(name)
         tmp = fem.Function(V)
         if isinstance(values, ufl.core.expr.Expr):
-            values = fem.Expression(values, compat.interpolation_points(V))
+            values = compat.expression(values, compat.interpolation_points(V))
         tmp.interpolate(values)
         u.x.array[dofs] = tmp.x.array

@@ -123,7 +123,6 @@ def _shape_form(fm, gauge=1e-3):
     and the frame's rotation ψ; the small gauge term keeps the metric definite along the norm
     of q, which no rotation sees, and puts that gauge mode far up the spectrum."""
     import ufl
-    import dolfinx.fem as fem
     from . import kinematics as kin
     u, v = fm.space.split(ufl.TrialFunction(fm.W)), fm.space.split(ufl.TestFunction(fm.W))
     q = tuple(fm.f["q"][i] for i in range(4))
@@ -132,7 +131,7 @@ def _shape_form(fm, gauge=1e-3):
     if fm not in _SHAPE_FORMS:
         form = (ufl.dot(u["x"], v["x"]) + ufl.dot(psi_u, psi_v)
                 + gauge * ufl.dot(u["q"], v["q"])) * fm.dx
-        _SHAPE_FORMS[fm] = fem.form(form)
+        _SHAPE_FORMS[fm] = compat.form(form)
     return _SHAPE_FORMS[fm]
 
 

@@ -12,13 +12,18 @@ __all__ = ["OutputFields"]
 
 class OutputFields:
     """P1 fields of the current state in the user's units: x, displacement, d1 d2 d3, eta, eta', omega,
-    R, M, M2, M3, e (the formulation is dimensionless: fem_ribbon.units)."""
+    R, M, M2, M3, e (the formulation is dimensionless: fem_ribbon.units).
+
+    Every field is one slice of a single stacked UFL vector, compiled as one Expression: each
+    JIT module costs a C compilation of its own (most of it fixed overhead), so one module
+    for all fields instead of one per field is most of a cold start's output cost.
+    """
 
     def __init__(self, formulation):
         fm = self.fm = formulation
         mesh = fm.mesh
-        V3 = fem.FunctionSpace(mesh, ufl.VectorElement("Lagrange", mesh.ufl_cell(), 1, dim=3))
-        V1 = fem.FunctionSpace(mesh, ("Lagrange", 1))
+        V3 = compat.function_space(mesh, ufl.VectorElement("Lagrange", mesh.ufl_cell(), 1, dim=3))
+        V1 = compat.function_space(mesh, ("Lagrange", 1))
         f = fm.f
         d1, d2, d3 = fm.directors()
         M = f["M"]
@@ -38,20 +43,33 @@ class OutputFields:
             # eta' as the energy sees it (2 tanh(s)/W with mesh.eta_slope = "tanh"): the
             # surface energy density of the picture needs it
             exprs["eta_prime"] = (V1, fm.slope.eta_prime(fm))
-        self.functions, self._exprs = {}, {}
+        self.functions, self._slices, components = {}, {}, []
         for name, (V, e) in exprs.items():
             self.functions[name] = fem.Function(V, name=name)
-            self._exprs[name] = fem.Expression(e, compat.interpolation_points(V))
+            size = V.dofmap.index_map_bs
+            self._slices[name] = slice(len(components), len(components) + size)
+            components += [e[i] for i in range(size)] if e.ufl_shape else [e]
+        points = compat.interpolation_points(V1)
+        # P1 on an interval: the interpolation points are the vertices, in the order of a
+        # cell's dofs, and interpolation is point evaluation (both spaces alike)
+        assert np.array_equal(points, compat.interpolation_points(V3))
+        self._n_points = points.shape[0]
+        self._expr = compat.expression(ufl.as_vector(components), points)
+        cells = mesh.topology.index_map(mesh.topology.dim)
+        self._cells = np.arange(cells.size_local + cells.num_ghosts, dtype=np.int32)
         self.update()
 
     def update(self):
         """Re-interpolate every field from the current state, in the user's units."""
-        for name, e in self._exprs.items():
-            f = self.functions[name]
-            f.interpolate(e)
+        values = self._expr.eval(self._cells).reshape(len(self._cells), self._n_points, -1)
+        for name, f in self.functions.items():
+            dofmap = f.function_space.dofmap
+            dofs = dofmap.list.array.reshape(len(self._cells), -1)
+            blocks = f.x.array.reshape(-1, dofmap.index_map_bs)
             # the unit factor scales the dofs, not the expression: a number in the expression
             # would compile it again for every length or width
-            f.x.array[:] *= self.fm.scales.factor(FIELD_DIMENSIONS.get(name, ONE))
+            blocks[dofs] = values[:, :, self._slices[name]] * self.fm.scales.factor(
+                FIELD_DIMENSIONS.get(name, ONE))
 
     def sample(self, S, names):
         """Dict name -> array at stations S [m] (identical on all ranks)."""
