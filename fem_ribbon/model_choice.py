@@ -36,7 +36,7 @@ from mpi4py import MPI
 import basix
 import dolfinx.fem as fem
 
-from . import ops
+from . import compat, ops
 from .energy import ribbon_energy_density
 from .scene_tables import AUTO
 
@@ -252,7 +252,7 @@ def _points(fm):
 
 def _max_abs(fm, expr):
     """max over the quadrature points and nodes of |expr| (UFL), over every rank."""
-    values = fem.Expression(expr, _points(fm)).eval(
+    values = compat.expression(expr, _points(fm)).eval(
         np.arange(fm.mesh.topology.index_map(1).size_local, dtype=np.int32))
     local = float(np.max(np.abs(values))) if values.size else 0.0
     return fm.comm.allreduce(local, op=MPI.MAX)
@@ -272,7 +272,7 @@ def _energy_change(fm, other):
             fm.c["ribbon.width"], fm.kappa_g_form, (Kr[0], Kr[1], Kr[2]),
             fm.c["ribbon.poisson_ratio"], ops.UFL, edges=fm.edges(eta))
         delta = e_other - fm.energy_density
-    local = fem.assemble_scalar(fem.form(delta * fm.dx))
+    local = fem.assemble_scalar(compat.form(delta * fm.dx))
     return fm.comm.allreduce(local, op=MPI.SUM) * fm.scales.energy
 
 
