@@ -137,6 +137,10 @@ def _parser():
                    help="consecutive values of the first parameter solved in a row, each from "
                         "the start state of the one before (default 4; 1: every case cold)")
     w.add_argument("--cold", action="store_true", help="no warm starts inside a chunk")
+    w.add_argument("--follow", action="store_true",
+                   help="each case of a chunk starts from the equilibrium of the one before: "
+                        "the branch continued along the first parameter (a scene without "
+                        "load.ramp; use a large --chunk to follow the whole axis)")
     w.add_argument("--plot", default="energy", metavar="NAME",
                    help="observable plotted against the first parameter (default: energy)")
     sub.add_parser(
@@ -245,7 +249,7 @@ def _sweep(args, petsc):
         if chunk < 1:
             raise SceneError(f"--chunk {chunk}: must be an integer >= 1")
         rows = run_sweep(args.scene, args.param, Path(args.out), args.set, petsc, chunk=chunk,
-                         warm=not args.cold, plot=args.plot)
+                         warm=not args.cold, plot=args.plot, follow=args.follow)
     except SceneError as e:
         from mpi4py import MPI
         if MPI.COMM_WORLD.rank == 0:

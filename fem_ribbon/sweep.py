@@ -5,7 +5,10 @@ case on one rank (simulation.run on MPI.COMM_SELF).  The cases are ordered with 
 parameter varying fastest and cut into chunks of consecutive values along it; a chunk is the
 unit of scheduling, and inside a chunk each case starts from the start state of the one before
 (its neighbour along the first axis), so a result depends on the chunking but never on the
-number of ranks or on which rank ran it.  Chunks are handed out dynamically by mpi4py.futures
+number of ranks or on which rank ran it.  With `follow`, a case starts from the neighbour's
+equilibrium instead: natural-parameter continuation of the branch along the first axis, for
+scenes without a load path of their own (no ramps, no arclength), so that each case's state
+is the continuation of the one before, not another branch a cold start may land on.  Chunks are handed out dynamically by mpi4py.futures
 (MPICommExecutor): its master only dispatches, so rank 0 also solves chunks itself while the
 executor's manager thread feeds the other ranks.
 
@@ -138,9 +141,10 @@ def _given_with(given, params):
     return out
 
 
-def plan(scene_path, params, overrides=()):
+def plan(scene_path, params, overrides=(), follow=False):
     """(axes, cases, raw scene dict): every case's scene is validated here, before any solve,
-    so a bad key or value stops the sweep with the error naming it."""
+    so a bad key or value stops the sweep with the error naming it (and `follow` with a scene
+    that has a load path of its own, which would start every case again at t = 0)."""
     path = Path(scene_path)
     given = apply_overrides(read_scene_file(path), overrides)
     axes = [parse_param(p) for p in params]
@@ -151,7 +155,12 @@ def plan(scene_path, params, overrides=()):
     cases = cases_of(axes)
     for c in cases:
         try:
-            scene_from_dict(_given_with(given, c.params), source=str(path))
+            scene = scene_from_dict(_given_with(given, c.params), source=str(path))
+            if follow and (scene.ramps or scene.continuation.method == "arclength"):
+                raise SceneError("--follow continues the branch from case to case: the scene "
+                                 "must have no load.ramp and continuation.method = 'load_path' "
+                                 "(each case one equilibrium), got "
+                                 + (f"{len(scene.ramps)} ramp(s)" if scene.ramps else "arclength"))
         except SceneError as e:
             shown = ", ".join(f"{k}={v}" for k, v in c.params.items())
             raise SceneError(f"sweep case {c.index} ({shown}): {e}") from None
@@ -203,6 +212,7 @@ def _solve_case(job, case, state):
     """Solve one case into its directory; returns (record, start state for the next case)."""
     from .simulation import run
     from .solver import SolveFailure
+    from .starts import capture_state
     out = Path(job["out"])
     final = out / case_name(case.index)
     tmp = out / f".{case_name(case.index)}.tmp{os.getpid()}"
@@ -217,7 +227,8 @@ def _solve_case(job, case, state):
             sim = run(scene, tmp, comm=MPI.COMM_SELF, petsc_options=job["petsc"],
                       initial=_warm_or_cold(state), reuse=_LAST.pop("sim", None))
         record["status"] = "ok"
-        next_state, _LAST["sim"] = sim.start_state, sim
+        next_state = capture_state(sim.formulation) if job["follow"] else sim.start_state
+        _LAST["sim"] = sim
     except Exception as err:  # one bad case never stops the sweep (KeyboardInterrupt does)
         tmp.mkdir(parents=True, exist_ok=True)
         record.update(status="failed", error=type(err).__name__, message=str(err),
@@ -225,7 +236,8 @@ def _solve_case(job, case, state):
         if not isinstance(err, (SolveFailure, SceneError)):
             record["traceback"] = traceback.format_exc()
         sim = getattr(err, "simulation", None)
-        next_state = sim.start_state if sim is not None else None
+        # a failed case's last state is no equilibrium of it: a followed branch starts again
+        next_state = sim.start_state if sim is not None and not job["follow"] else None
         if sim is not None:
             _LAST["sim"] = sim
     record["wall_time_s"] = time.perf_counter() - t0
@@ -306,10 +318,11 @@ def _warm_up(job, case):
         pass
 
 
-def _spec_of(scene_path, params, overrides, chunk, warm):
+def _spec_of(scene_path, params, overrides, chunk, warm, follow):
     text = Path(scene_path).read_text()
     return {"scene": str(scene_path), "scene_sha1": hashlib.sha1(text.encode()).hexdigest(),
-            "param": list(params), "set": list(overrides), "chunk": chunk, "warm": warm}
+            "param": list(params), "set": list(overrides), "chunk": chunk, "warm": warm,
+            "follow": follow}
 
 
 def _check_spec(out, spec):
@@ -327,8 +340,9 @@ def _check_spec(out, spec):
 
 
 def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=DEFAULT_CHUNK,
-              warm=True, plot="energy", comm=MPI.COMM_WORLD):
+              warm=True, plot="energy", comm=MPI.COMM_WORLD, follow=False):
     """Run (or resume) a sweep on every rank of `comm`; returns the table's rows (every rank).
+    `follow`: each case of a chunk starts from the equilibrium of the one before (module doc).
 
     Collective.  Raises SceneError, on every rank, before any solve for a bad key or value."""
     # PETSc's initialisation (at the import of petsc4py.PETSc) is collective on COMM_WORLD:
@@ -336,12 +350,12 @@ def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=D
     # other imports are done here too, by all ranks at once
     from petsc4py import PETSc  # noqa: F401
     from . import simulation  # noqa: F401
-    axes, cases, given = plan(scene_path, params, overrides)
+    axes, cases, given = plan(scene_path, params, overrides, follow)
     out = Path(out)
     error = None
     if comm.rank == 0:
         try:
-            _check_spec(out, _spec_of(scene_path, params, overrides, chunk, warm))
+            _check_spec(out, _spec_of(scene_path, params, overrides, chunk, warm, follow))
             for stale in out.glob(".case_*.*"):  # what an interrupted run left
                 shutil.rmtree(stale, ignore_errors=True)
         except SceneError as e:
@@ -350,9 +364,10 @@ def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=D
     if error:
         raise SceneError(error)
     # a swept start (initial.*) must not be replaced by the neighbour's start
-    warm = warm and not any(a.key.startswith("initial.") for a in axes)
+    warm = (warm or follow) and not any(a.key.startswith("initial.") for a in axes)
     job = {"out": str(out), "given": given, "source": str(scene_path),
-           "petsc": dict(petsc_options or {}), "warm": warm, "cases": len(cases)}
+           "petsc": dict(petsc_options or {}), "warm": warm, "follow": follow and warm,
+           "cases": len(cases)}
     chunks = chunks_of(cases, axes, chunk)
     todo = [c for c in cases if not _is_done(out, c)]
     log.info(f"fem_ribbon sweep: {len(cases)} case(s) of {', '.join(a.key for a in axes)}, "
@@ -375,7 +390,8 @@ def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=D
     if comm.rank == 0:
         rows = collect(out, axes, cases)
         _write_tables(out, axes, rows, plot, {
-            "ranks": comm.size, "chunk": chunk, "warm": warm, "cases_solved": len(records),
+            "ranks": comm.size, "chunk": chunk, "warm": warm, "follow": job["follow"],
+            "cases_solved": len(records),
             "cases_skipped": len(cases) - len(records),
             "wall_time_s": time.perf_counter() - t0,
             "parameters": {a.key: list(a.values) for a in axes}})

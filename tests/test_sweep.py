@@ -194,6 +194,36 @@ def test_a_killed_sweep_resumes_to_the_same_table(tmp_path):
     _same_table(whole, meta["cases"])
 
 
+TWISTED = ROOT / "demos" / "twisted_strip" / "twisted_strip.toml"
+# the twisted strip without its eta ramp: one equilibrium per case, from the helix of eta = 0.5
+# (exact at the first angle, 3.354 rad) for a cold case
+ONE_SOLVE = ["mesh.elements=12", "load.ramp=[]", "load.steps=1", "start.eta=0.5", "end.eta=0.5",
+             "output.picture=false", "output.xdmf=false"]
+ANGLES = "end.rotation_angle=3.3541019662496847:2.9016:4"
+
+
+def test_follow_continues_the_branch_along_the_axis(tmp_path):
+    """--follow: each case from its neighbour's equilibrium.  Where a cold case converges it
+    lands on the same equilibrium, in no more Newton iterations; the followed branch goes on
+    where cold starts from the helix stop converging (the end turned 0.45 rad away from it)."""
+    followed = run_sweep(TWISTED, [ANGLES], tmp_path / "f", ONE_SOLVE, chunk=4, follow=True)
+    cold = run_sweep(TWISTED, [ANGLES], tmp_path / "c", ONE_SOLVE, chunk=1, warm=False)
+    assert [r["status"] for r in followed] == ["ok"] * 4
+    assert [r["warm_start"] for r in followed] == [0, 1, 1, 1]
+    both = [i for i, r in enumerate(cold) if r["status"] == "ok"]
+    assert len(both) >= 2
+    for i in both:
+        assert followed[i]["energy"] == pytest.approx(cold[i]["energy"], rel=1e-9)
+        assert followed[i]["newton_iterations"] <= cold[i]["newton_iterations"]
+    assert json.loads((tmp_path / "f" / "sweep.json").read_text())["follow"] is True
+
+
+def test_follow_refuses_a_scene_with_a_load_path(tmp_path):
+    with pytest.raises(SceneError, match="--follow"):
+        run_sweep(SCENE, [WIDTHS], tmp_path / "x", BASE, follow=True)
+    assert not (tmp_path / "x").exists()
+
+
 def test_a_failed_case_is_recorded_and_the_others_complete(tmp_path):
     # Newton limited to 10 iterations: the first of 12 load steps needs 12, so it takes
     # halvings of the increment to converge, and without retries the case fails
