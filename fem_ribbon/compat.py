@@ -19,7 +19,8 @@ import dolfinx.mesh
 __all__ = [
     "interval_mesh_3d", "collapse", "locate_dofs_at", "interpolation_points", "quiet_jit_logs",
     "assemble_vector", "assemble_matrix", "apply_lifting", "set_bc", "create_vector",
-    "create_matrix", "XDMFFile", "eval_at_points", "ufl_cell", "dolfinx_version", "is_discontinuous",
+    "create_matrix", "XDMFFile", "eval_at_points", "bounding_box_tree", "ufl_cell",
+    "dolfinx_version", "is_discontinuous",
 ]
 
 dolfinx_version = dolfinx.__version__
@@ -114,15 +115,21 @@ def interpolation_points(space):
     return pts() if callable(pts) else pts
 
 
-def eval_at_points(function, points):
+def bounding_box_tree(mesh):
+    """The cells' bounding-box tree of a mesh (for eval_at_points)."""
+    return dolfinx.geometry.BoundingBoxTree(mesh, mesh.topology.dim)
+
+
+def eval_at_points(function, points, tree=None):
     """Values of a function at physical points (n, 3), identical on every rank.
 
     Each rank evaluates the points it owns; the owner is the lowest rank that has the point.
+    `tree` (bounding_box_tree of the function's mesh) saves building it again.
     """
     mesh = function.function_space.mesh
     comm = mesh.comm
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    tree = dolfinx.geometry.BoundingBoxTree(mesh, mesh.topology.dim)
+    tree = tree if tree is not None else bounding_box_tree(mesh)
     candidates = dolfinx.geometry.compute_collisions(tree, points)
     colliding = dolfinx.geometry.compute_colliding_cells(mesh, candidates, points)
     n_local = mesh.topology.index_map(mesh.topology.dim).size_local

@@ -156,8 +156,8 @@ class Ends:
             v = {"x": X0, "q": q0}.get(field, params.get(key, value))
             v = np.atleast_1d(np.asarray(v, dtype=float))
             v = v if component is None else v[component:component + 1]
-            g.interpolate(lambda x, v=v: np.tile(v[:, None], (1, x.shape[1])) if len(v) > 1
-                          else np.full(x.shape[1], v[0]))
+            # the interpolant of a constant in a Lagrange space: every nodal dof is the constant
+            g.x.array.reshape(-1, len(v))[:] = v
         c = self.fm.c
         for key, value in params.items():
             if key in c:

@@ -1,6 +1,5 @@
 """Closed-form solutions used as independent truth: the planar elastica and uniform helices."""
 import numpy as np
-from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk, elliprd, elliprf
 
 from . import kinematics as kin
@@ -29,6 +28,8 @@ def _cantilever_moduli(alpha):
 
 def _cantilever_tip_angle(load):
     """θ(L) in (0, π/2) from load = 2 s² R_F(t, 1, ρ)² by brentq."""
+    from scipy.optimize import brentq  # here: importing scipy.optimize costs every run
+
     def residual(alpha):
         _, rho, t, s = _cantilever_moduli(alpha)
         return 2.0 * s**2 * elliprf(t, 1.0, rho) ** 2 - load

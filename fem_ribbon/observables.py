@@ -24,6 +24,7 @@ class Sampler:
                                    + formulation.load_potential())
         self._rotation_forms = None  # compiled on first use: most scenes never ask
         self._twist_form = None
+        self._tree = compat.bounding_box_tree(formulation.mesh)  # the mesh never moves
 
     @property
     def scales(self):
@@ -45,7 +46,7 @@ class Sampler:
         S = np.atleast_1d(np.asarray(S, dtype=float)) / self.scales.length
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(S, 0.0, self.fm.length)
-        out = {n: compat.eval_at_points(self.field(n), pts)
+        out = {n: compat.eval_at_points(self.field(n), pts, self._tree)
                * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE))
                for n in names if n in self.fm.index}
         q = out["q"].T

@@ -20,6 +20,7 @@ from petsc4py import PETSc
 
 from . import compat
 from .scene import ramp_values
+from .sparsity import accept_nonzeros
 
 __all__ = ["Problem", "LinearSolveError"]
 
@@ -43,7 +44,7 @@ class Problem:
         self.fm, self.solver = formulation, solver
         self.scene = formulation.scene  # dimensionless: fem_ribbon.units
         self.t = 0.0
-        self.A = compat.create_matrix(solver.J_form)
+        self.A = accept_nonzeros(solver.A.duplicate())  # the nonzeros only: fem_ribbon.sparsity
         self.ksp = PETSc.KSP().create(formulation.comm)
         # the Newton solve's linear-solver options (-ribbon_ksp_*, -ribbon_pc_*) apply here too
         self.ksp.setOptionsPrefix(solver.prefix)

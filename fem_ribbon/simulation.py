@@ -231,7 +231,6 @@ def write_outputs(r, steps, failure, start_info, continued, say):
 def _write_files(r, sim, summary, steps, say):
     """The picture, table.csv, plots and summary.json into r.out."""
     out, files, scene = r.out, r.files, r.scene
-    r.fields.update()
     if scene.output.picture and steps:
         try:
             picture(sim, out / "ribbon.png")
@@ -512,6 +511,7 @@ def _reference_samples(fm, S):
 def picture(sim, path, n=None):
     """Render the current ribbon (or rod centre-line as a thin strip) to a PNG."""
     title = f"{sim.formulation.scene.model}: E = {sim.summary['energy']:.6g}"
+    sim.fields.update()  # the output fields of the current state
     render_state(sim.formulation, sim.sampler, sim.fields, path, title, n)
 
 

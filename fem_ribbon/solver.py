@@ -15,6 +15,7 @@ import dolfinx.fem as fem
 
 from . import compat
 from .scene import SceneError, held_taut, ramp_values
+from .sparsity import nonzero_matrix
 from .stepsize import Stepsize
 
 __all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
@@ -87,7 +88,8 @@ class NonlinearSolver:
                              and formulation.slope.checks_striction_domain)
         self.jit_time = time.perf_counter() - t0
         self.b = compat.create_vector(self.F_form)
-        self.A = compat.create_matrix(self.J_form)
+        # Newton's matrix with the Jacobian's nonzeros only (fem_ribbon.sparsity)
+        self.A = self._nonzero_jacobian()
         self.x = self.b.duplicate()
         self.snes = PETSc.SNES().create(formulation.comm)
         self.prefix = prefix
@@ -109,6 +111,28 @@ class NonlinearSolver:
             self.snes.setVariableBounds(bounds[0].vector, bounds[1].vector)
         self.command_line = dict(command_line or {})
         self.reset_counters()
+
+    def _nonzero_jacobian(self):
+        """A matrix with the nonzeros the Jacobian has at the current state and at a generic
+        state near it (random, seeded), shifts included: a pattern that rarely has to grow."""
+        u = self.fm.u.x.array
+        saved = u.copy()
+        shifts = [self.fm.c[k] for k in ("solver.eta_shift", "solver.multiplier_shift")]
+        samples = [compat.create_matrix(self.J_form) for _ in range(2)]
+        self._J(None, self.fm.u.vector, samples[0], samples[0])
+        u[:] = saved + 1e-2 * np.random.default_rng(0).standard_normal(u.shape)
+        before = [float(c.value) for c in shifts]
+        for c in shifts:  # the shifts' entries too (Newton's and the continuation's matrices)
+            c.value = 1.0
+        compat.assemble_matrix(samples[1], self.J_form, bcs=self.fm.bcs)
+        samples[1].assemble()
+        for c, value in zip(shifts, before):
+            c.value = value
+        u[:] = saved
+        A = nonzero_matrix(*samples)
+        for S in samples:
+            S.destroy()
+        return A
 
     def reset_counters(self):
         """Forget the history, timings and counts of earlier solves (a new run on this solver)."""

@@ -38,14 +38,15 @@ class OutputFields:
             # eta' as the energy sees it (2 tanh(s)/W with mesh.eta_slope = "tanh"): the
             # surface energy density of the picture needs it
             exprs["eta_prime"] = (V1, fm.slope.eta_prime(fm))
-        self.functions, self._exprs = {}, {}
-        for name, (V, e) in exprs.items():
-            self.functions[name] = fem.Function(V, name=name)
-            self._exprs[name] = fem.Expression(e, compat.interpolation_points(V))
-        self.update()
+        self.functions = {name: fem.Function(V, name=name) for name, (V, _) in exprs.items()}
+        # compiled on the first update: a run that writes no XDMF and no picture never needs them
+        self._sources, self._exprs = exprs, None
 
     def update(self):
         """Re-interpolate every field from the current state, in the user's units."""
+        if self._exprs is None:
+            self._exprs = {name: fem.Expression(e, compat.interpolation_points(V))
+                           for name, (V, e) in self._sources.items()}
         for name, e in self._exprs.items():
             f = self.functions[name]
             f.interpolate(e)
@@ -55,6 +56,8 @@ class OutputFields:
 
     def sample(self, S, names):
         """Dict name -> array at stations S [m] (identical on all ranks)."""
+        if self._exprs is None:  # never updated: the current state
+            self.update()
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(np.asarray(S) / self.fm.scales.length, 0.0, self.fm.length)
         return {n: compat.eval_at_points(self.functions[n], pts).squeeze() for n in names}
