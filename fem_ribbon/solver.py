@@ -114,15 +114,17 @@ class NonlinearSolver:
 
     def _nonzero_jacobian(self):
         """A matrix with the nonzeros the Jacobian has at the current state and at a generic
-        state near it (random, seeded), shifts included: a pattern that rarely has to grow."""
+        state near it (random, seeded), shifts and proximal term included: a pattern that
+        rarely has to grow."""
         u = self.fm.u.x.array
         saved = u.copy()
-        shifts = [self.fm.c[k] for k in ("solver.eta_shift", "solver.multiplier_shift")]
+        shifts = [self.fm.c[k] for k in ("solver.eta_shift", "solver.multiplier_shift",
+                                          "relaxation.viscosity")]
         samples = [compat.create_matrix(self.J_form) for _ in range(2)]
         self._J(None, self.fm.u.vector, samples[0], samples[0])
         u[:] = saved + 1e-2 * np.random.default_rng(0).standard_normal(u.shape)
         before = [float(c.value) for c in shifts]
-        for c in shifts:  # the shifts' entries too (Newton's and the continuation's matrices)
+        for c in shifts:  # the entries of the shifts and of the relaxation's proximal term too
             c.value = 1.0
         compat.assemble_matrix(samples[1], self.J_form, bcs=self.fm.bcs)
         samples[1].assemble()
