@@ -45,5 +45,7 @@ def nonzero_matrix(*samples):
     cols = (keys % n_cols).astype(PETSc.IntType)
     B = PETSc.Mat().createAIJ(samples[0].getSizes(), csr=(ptr, cols, np.zeros(len(cols))),
                               comm=samples[0].getComm())
+    # dolfinx assembles with local (ghosted) indices: the samples' local-to-global map
+    B.setLGMap(*samples[0].getLGMap())
     B.assemble()
     return accept_nonzeros(B)
