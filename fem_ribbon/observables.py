@@ -207,7 +207,7 @@ def _elastica(sampler, ends, L):
     P = -ends["R"][0][0]
     P_E = np.pi**2 * sampler.stiffness() / L**2
     Delta = L - (ends["x"][1][0] - ends["x"][0][0])
-    w_mid = abs(sampler.at([0.5 * L])["x"][0][2])
+    w_mid = abs(sampler.at([0.5 * L], names=("x", "q"))["x"][0][2])  # at() needs q for d_i
     ref = exact.elastica_pinned(alpha)
     return {"alpha_deg": float(np.degrees(alpha)),
             "P_over_PE": P / P_E, "P_over_PE_exact": float(ref["P_over_PE"]),
