@@ -29,6 +29,7 @@ class Sampler:
             "unresolved": 4.0 * ufl.dot(gap, gap) * fm.dx,
             "resolved": ufl.dot(omega, omega) * fm.dx,
         })
+        self._tree = compat.bounding_box_tree(fm.mesh)  # the mesh never moves
 
     @property
     def scales(self):
@@ -50,7 +51,7 @@ class Sampler:
         S = np.atleast_1d(np.asarray(S, dtype=float)) / self.scales.length
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(S, 0.0, self.fm.length)
-        out = {n: compat.eval_at_points(self.field(n), pts)
+        out = {n: compat.eval_at_points(self.field(n), pts, self._tree)
                * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE))
                for n in names if n in self.fm.index}
         q = out["q"].T
@@ -201,7 +202,7 @@ def _elastica(sampler, ends, L):
     P = -ends["R"][0][0]
     P_E = np.pi**2 * sampler.stiffness() / L**2
     Delta = L - (ends["x"][1][0] - ends["x"][0][0])
-    w_mid = abs(sampler.at([0.5 * L])["x"][0][2])
+    w_mid = abs(sampler.at([0.5 * L], names=("x", "q"))["x"][0][2])  # at() needs q for d_i
     ref = exact.elastica_pinned(alpha)
     return {"alpha_deg": float(np.degrees(alpha)),
             "P_over_PE": P / P_E, "P_over_PE_exact": float(ref["P_over_PE"]),

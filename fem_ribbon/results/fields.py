@@ -54,13 +54,15 @@ class OutputFields:
         # cell's dofs, and interpolation is point evaluation (both spaces alike)
         assert np.array_equal(points, compat.interpolation_points(V3))
         self._n_points = points.shape[0]
-        self._expr = compat.expression(ufl.as_vector(components), points)
+        # compiled on the first update: a run that writes no XDMF and no picture never needs it
+        self._source, self._points, self._expr = ufl.as_vector(components), points, None
         cells = mesh.topology.index_map(mesh.topology.dim)
         self._cells = np.arange(cells.size_local + cells.num_ghosts, dtype=np.int32)
-        self.update()
 
     def update(self):
         """Re-interpolate every field from the current state, in the user's units."""
+        if self._expr is None:
+            self._expr = compat.expression(self._source, self._points)
         values = self._expr.eval(self._cells).reshape(len(self._cells), self._n_points, -1)
         for name, f in self.functions.items():
             dofmap = f.function_space.dofmap
@@ -73,6 +75,8 @@ class OutputFields:
 
     def sample(self, S, names):
         """Dict name -> array at stations S [m] (identical on all ranks)."""
+        if self._expr is None:  # never updated: the current state
+            self.update()
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(np.asarray(S) / self.fm.scales.length, 0.0, self.fm.length)
         return {n: compat.eval_at_points(self.functions[n], pts).squeeze() for n in names}
