@@ -24,7 +24,9 @@ def fields():
                         "ribbon.bending_modulus=2.5"])
     fm = Formulation(scene, MPI.COMM_WORLD)
     set_start(fm)
-    return OutputFields(fm)
+    out = OutputFields(fm)
+    out.update()  # compiled and evaluated on first use
+    return out
 
 
 def reference(fields, name):
