@@ -44,9 +44,18 @@ class PathActions:
         """Move a symmetric state along its index-th critical mode; what was done, or None."""
         return None
 
+    def snap(self, t):
+        """From the last converged state (at load fraction t, the failed step's load set),
+        reach an equilibrium of another branch; a record of the snap, or None."""
+        return None
+
     def to_user(self, values):
         """The ramp values as a LoadStep records them."""
         return {k: np.asarray(v).tolist() for k, v in values.items()}
+
+
+# lowest modes of the last state tried as the direction of a snap (the fold's mode first)
+SNAP_MODES = 2
 
 
 class SceneActions(PathActions):
@@ -110,6 +119,31 @@ class SceneActions(PathActions):
         fm.u.x.scatter_forward()
         return {"mode": index + 1, "eigenvalue": value,
                 "mode_shares": {k: v for k, v in shares.items() if v > 1e-3}}
+
+    def snap(self, t):
+        """Snap-through at a fold of the load path, as a load-controlled strip does.
+
+        Past a fold the branch has no equilibrium near the last one, so Newton fails at every
+        increment.  The last state, pushed either way along its lowest modes (the fold's
+        critical mode: its eigenvalue tends to 0 there), is relaxed at the new load by the
+        viscous descent of fem_ribbon.relaxation, as in leaving a saddle; the lowest converged
+        end below the last energy is the state after the snap.  Off with `load.snap = false`.
+        """
+        from .relaxation import escape_saddle
+        from .stability import critical_modes
+        r = self.run
+        if not r.scene.load.snap:
+            return None
+        energy = r.sampler.potential
+        u0 = r.fm.u.x.array.copy()
+        for value, _, mode in critical_modes(r.solver, SNAP_MODES):
+            info = escape_saddle(r.fm, r.solver, energy, mode, report=lambda *a: None,
+                                 invariant=self._linking())
+            if info["escaped"]:
+                return {"after_t": float(t), "energy_before": info["energy_saddle"],
+                        "energy": info["energy"], "mode_eigenvalue": value}
+            r.fm.u.x.array[:] = u0
+        return None
 
     def observe(self, values, t):
         from .simulation import _snapshot, point_observables

@@ -121,6 +121,10 @@ class Load:
                              low=0, high=50)
     relax: bool = param(False, "a step Newton cannot take is tried by viscous relaxation from "
                         "the predicted state")
+    snap: bool = param(True, "a step that fails at the smallest increment from a converged "
+                       "state (the branch ends at a fold of the load) is taken by relaxing the "
+                       "last state, pushed along its lowest modes, at the new load: the snap of "
+                       "a load-controlled strip (`snap` in the step's observables)")
     ramp: tuple = param((), "list of `{parameter, start, stop}`: each parameter goes linearly "
                         "from start to stop along the path", shown_range="list of tables")
 

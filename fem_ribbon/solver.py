@@ -355,10 +355,25 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
             if ok:
                 its, res = solver.snes.getIterationNumber(), solver.history[-1][1] if solver.history else 0.0
         striction = solver.domain_violations > violations
+        snapped = None
         if not ok:
             formulation.u.x.array[:] = saved
             retries += 1
             last = retries > load.max_retries or step.cut() is None
+            if last and steps and not striction:
+                # the smallest increment fails from a converged state: the branch may end at
+                # a fold of the load, where a load-controlled strip snaps to another branch
+                formulation.u.x.array[:] = converged
+                snapped = actions.snap(t)
+                ok = snapped is not None
+                if ok:
+                    its, res = solver.snes.getIterationNumber(), solver.history[-1][1] if solver.history else 0.0
+                    report(f"  step at t = {t_new:.4g}: the branch ends (a fold of the load); "
+                           f"snapped to another branch, energy {snapped['energy_before']:.8g} -> "
+                           f"{snapped['energy']:.8g}")
+                else:
+                    formulation.u.x.array[:] = saved
+        if not ok:
             report(f"  step at t = {t_new:.4g} failed ({snes_reason_name(reason)}, "
                    f"{its} iterations, residual {res:.3e}"
                    + (", striction line at an edge" if striction else "")
@@ -398,6 +413,9 @@ def run_load_path(formulation, solver, scene, actions=None, report=print, stops=
             obs["symmetry_broken"] = broken
             previous = None  # the secant would extrapolate the jump off the symmetric state
         broken = None
+        if snapped:
+            obs["snap"] = snapped
+            previous = None  # the secant would extrapolate the jump
         converged = formulation.u.x.array.copy()
         recorded = actions.to_user(values)
         steps.append(LoadStep(len(steps) + 1, t, recorded, its, float(res), retries, obs))
