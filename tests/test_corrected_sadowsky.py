@@ -151,7 +151,7 @@ def helix_run(model, w, n=16):
         "initial": {"shape": "helix", "helix_strains": [1.01 * w["omega"][0], 0.0,
                                                           0.99 * w["omega"][2]]},
         "output": {"observables": ["energy"]}})
-    return run(scene, None, report=lambda *a: None)
+    return run(scene, None)
 
 
 def test_helical_ribbon_same_as_sadowsky():
@@ -209,11 +209,11 @@ def test_pure_twist_has_no_equilibrium_for_plain_ribbons(model):
         twist_scene(model, 1.0, max_retries=0)
 
 
-def test_pure_twist_closed_form(tmp_path, quiet):
+def test_pure_twist_closed_form(tmp_path):
     """From the flat reference start, no perturbation: uniform twist tau = theta/L, omega1 = 0,
     E = 2 B theta²/L, M3 = 4 B tau, to 1e-8 relative; and the outputs of the run."""
     theta = 1.0
-    sim = run(twist_scene("sadowsky_corrected", theta), tmp_path, report=quiet)
+    sim = run(twist_scene("sadowsky_corrected", theta), tmp_path)
     assert sim.summary["converged"]
     tau = theta / L
     E_exact, M3_exact = 2.0 * B * theta**2 / L, 4.0 * B * tau
@@ -231,7 +231,7 @@ def test_pure_twist_closed_form(tmp_path, quiet):
     # outputs: no eta field, the surface drawn with generatrices along d1
     assert "eta" not in sim.fields.functions and "lam_g" in sim.formulation.names
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["converged"] and summary["model"] == "sadowsky_corrected"
+    assert summary["converged"] and summary["model"]["used"] == "sadowsky_corrected"
     assert summary["energy_normalization"] == "2E/(D W)" and "picture_error" not in summary
     assert abs(summary["energy_normalized"] - 2.0 * E_exact / B) < 1e-8 * 2.0 * E_exact / B
     assert (tmp_path / "ribbon.xdmf").exists() and (tmp_path / "ribbon.h5").exists()

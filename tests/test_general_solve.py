@@ -23,7 +23,7 @@ def _zigzag(ramp):
             "start": {"type": "clamped"}, "end": {"type": "clamped"}, "output": dict(QUIET_OUT)}
 
 
-def test_widening_strip_in_pure_bending_has_the_rod_energy_of_B_equal_D_W(quiet):
+def test_widening_strip_in_pure_bending_has_the_rod_energy_of_B_equal_D_W():
     """eta = 0 is the equilibrium of a symmetric strip under an end moment M about d1: omega1 =
     M / (D W(S)), E = (M²/2D) ∫ dS/W = (M²/2D) L ln(W1/W0)/(W1 − W0), the rod of B(S) = D W(S)."""
     W0, W1, M = 0.05, 0.1, 0.3
@@ -34,7 +34,7 @@ def test_widening_strip_in_pure_bending_has_the_rod_energy_of_B_equal_D_W(quiet)
          "load": {"steps": 2, "ramp": [{"parameter": "end.moment", "start": [0, 0, 0],
                                         "stop": [0, M, 0]}]},
          "mesh": {"elements": 12, "degree": 2}, "output": dict(QUIET_OUT)}
-    sim = run(scene_from_dict(d), None, report=quiet)
+    sim = run(scene_from_dict(d), None)
     exact = 0.5 * M**2 / D * L * np.log(W1 / W0) / (W1 - W0)
     E = sim.summary["energy"]
     print(f"energy {E!r}, closed form {exact!r}, relative {E / exact - 1:.3e}")
@@ -47,14 +47,14 @@ def test_widening_strip_in_pure_bending_has_the_rod_energy_of_B_equal_D_W(quiet)
     assert np.max(np.abs(omega1 * D * W / M - 1.0)) < 1e-2  # DG_1 samples of M/(D W)
 
 
-def test_zigzag_strip_held_at_both_ends_rests_in_its_reference_shape(quiet):
+def test_zigzag_strip_held_at_both_ends_rests_in_its_reference_shape():
     """Clamped at both ends at the reference poses, no load: zero energy, and x converges to
     the integrated reference curve (fitted rate)."""
     errors, Ns = [], (8, 16, 32)
     for N in Ns:
         d = _zigzag(0.125)  # break points on the nodes of every mesh
         d["mesh"] = {"elements": N, "degree": 2}
-        sim = run(scene_from_dict(d), None, report=quiet)
+        sim = run(scene_from_dict(d), None)
         assert sim.summary["converged"]
         assert abs(sim.summary["energy"]) < 1e3 * np.finfo(float).eps * D * 0.06 / L
         S = np.linspace(0.0, L, 201)
@@ -66,7 +66,7 @@ def test_zigzag_strip_held_at_both_ends_rests_in_its_reference_shape(quiet):
     assert errors[-1] < 5e-5 * L and rate > 2.3
 
 
-def test_sharp_zigzag_steps_are_cut_back_at_the_domain_never_nan(quiet):
+def test_sharp_zigzag_steps_are_cut_back_at_the_domain_never_nan():
     """A zig-zag with sharp ramps (W² |kappa_g'| ~ 0.7) lifted at its free end from rest:
     Newton steps that would leave the domain (striction line at an edge, discriminant, NaN)
     get an infinite residual and are cut back; the run either converges inside the domain or
@@ -78,7 +78,7 @@ def test_sharp_zigzag_steps_are_cut_back_at_the_domain_never_nan(quiet):
                  "ramp": [{"parameter": "end.force", "start": [0, 0, 0], "stop": [0.1, 0, 0.1]}]}
     d["solver"] = {"options": {"snes_max_it": 15}}
     try:
-        sim = run(scene_from_dict(d), None, report=quiet)
+        sim = run(scene_from_dict(d), None)
         failure = None
     except SolveFailure as err:
         failure, sim = err, err.simulation

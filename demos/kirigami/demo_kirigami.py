@@ -51,9 +51,11 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
+from fem_ribbon import logs
 from fem_ribbon.scene import load_scene
 from fem_ribbon.simulation import run
 
+logs.configure()  # the run's lines on the console: the library prints nothing itself
 here = Path(__file__).resolve().parent
 out = Path(os.environ.get("FEM_RIBBON_DEMO_OUT", "out")) / "kirigami"
 quick = bool(os.environ.get("FEM_RIBBON_DEMO_QUICK"))  # the test suite: coarser, two levels
@@ -89,7 +91,8 @@ rows, previous = [], None
 for i, level in enumerate(levels):
     r = dataclasses.replace(ramp, stop=tuple(level * F_full))
     sc = dataclasses.replace(scene, load=dataclasses.replace(scene.load, ramp=(r,)))
-    sim = run(sc, out / f"level_{i}", reuse=previous, report=lambda *a: None)
+    with logs.quiet():  # one line per level below, not every step of every run
+        sim = run(sc, out / f"level_{i}", reuse=previous)
     previous = sim
     last = sim.summary["observables"][-1]
     rows.append((level, last["end_force"], sim.summary["energy"], max_eta_slope_width(sim), last["striction_margin"],
