@@ -46,9 +46,10 @@ class PathActions:
         """Move a symmetric state along its index-th critical mode; what was done, or None."""
         return None
 
-    def snap(self, t):
-        """From the last converged state (at load fraction t, the failed step's load set),
-        reach an equilibrium of another branch; a record of the snap, or None."""
+    def snap(self, t, t_new):
+        """From the last converged state (at load fraction t; the failed step's load, t_new,
+        set), reach an equilibrium of another branch: a record of the attempt (`snapped`
+        True or False), or None if no snap is tried."""
         return None
 
     def to_user(self, values):
@@ -56,8 +57,32 @@ class PathActions:
         return {k: np.asarray(v).tolist() for k, v in values.items()}
 
 
-# lowest modes of the last state tried as the direction of a snap (the fold's mode first)
-SNAP_MODES = 2
+# the snap at a fold (SceneActions.snap): the push along the fold's mode (largest entry in x or
+# q, in units of L or rad), the descents tried (the two sides of the mode), the proximal steps
+# of each and the viscosities: a failing snap costs at most SNAP_SIDES * SNAP_STEPS proximal
+# steps of at most STEP_NEWTON (fem_ribbon.relaxation) Newton iterations each
+SNAP_AMPLITUDE = 0.05
+SNAP_SIDES = 2
+SNAP_STEPS = 60
+SNAP_NU_START = 1.0e2
+SNAP_NU_MAX = 1.0e6
+
+
+def _peak(fm, mode):
+    """max |mode| over the x and q dofs of all ranks (the scale of a push)."""
+    shape = fm.space.dofs("x", "q")
+    peak = np.max(np.abs(mode[shape]), initial=0.0)
+    return max(fm.comm.allreduce(peak, op=MPI.MAX), np.finfo(float).tiny)
+
+
+def _energy_at(fm, energy, u):
+    """E at the state u, the formulation's state kept."""
+    kept = fm.u.x.array.copy()
+    fm.u.x.array[:] = u
+    try:
+        return energy()
+    finally:
+        fm.u.x.array[:] = kept
 
 
 class SceneActions(PathActions):
@@ -122,30 +147,56 @@ class SceneActions(PathActions):
         return {"mode": index + 1, "eigenvalue": value,
                 "mode_shares": {k: v for k, v in shares.items() if v > 1e-3}}
 
-    def snap(self, t):
+    def snap(self, t, t_new):
         """Snap-through at a fold of the load path, as a load-controlled strip does.
 
         Past a fold the branch has no equilibrium near the last one, so Newton fails at every
-        increment.  The last state, pushed either way along its lowest modes (the fold's
-        critical mode: its eigenvalue tends to 0 there), is relaxed at the new load by the
-        viscous descent of fem_ribbon.relaxation, as in leaving a saddle; the lowest converged
-        end below the last energy is the state after the snap.  Off with `load.snap = false`.
+        increment.  The last state (at t), pushed either way along the lowest mode of its
+        constrained Hessian (the fold's critical mode: its eigenvalue tends to 0 there), is
+        relaxed at the new load (t_new) by the viscous descent of fem_ribbon.relaxation; the
+        first converged end below the last energy is the state after the snap.  The cost is
+        bounded: SNAP_SIDES descents of at most SNAP_STEPS proximal steps each, given up when
+        a step needs a viscosity above SNAP_NU_MAX.  Off with `load.snap = false`.  Returns
+        the record (`snapped` True or False, with what the descents reached), or None if off.
         """
-        from .relaxation import escape_saddle
-        from .stability import critical_modes
+        from .relaxation import INVARIANT_CHANGE, relax
+        from .stability import constrained_hessian_modes
         r = self.run
         if not r.scene.load.snap:
             return None
-        energy = r.sampler.potential
-        u0 = r.fm.u.x.array.copy()
-        for value, _, mode in critical_modes(r.solver, SNAP_MODES):
-            info = escape_saddle(r.fm, r.solver, energy, mode,
-                                 invariant=self._linking())
-            if info["escaped"]:
-                return {"after_t": float(t), "energy_before": info["energy_saddle"],
-                        "energy": info["energy"], "mode_eigenvalue": value}
-            r.fm.u.x.array[:] = u0
-        return None
+        fm, energy = r.fm, r.sampler.potential
+        u0 = fm.u.x.array.copy()
+        e0 = energy()
+        values, _, modes = constrained_hessian_modes(r.solver, 2, vectors=True)
+        mode = modes[:, 0] * (SNAP_AMPLITUDE / _peak(fm, modes[:, 0]))
+        # the side the energy falls to first (the fold's cubic term) is descended first
+        sides = sorted((1.0, -1.0), key=lambda sign: _energy_at(fm, energy, u0 + sign * mode))
+        record = {"snapped": False, "t_from": float(t), "t": float(t_new),
+                  "energy_before": e0, "mode_eigenvalues": [float(v) for v in values[:2]]}
+        inv = self._linking()
+        inv0 = inv() if inv else None
+        tried = []
+        for sign in sides[:SNAP_SIDES]:
+            fm.u.x.array[:] = u0 + sign * mode
+            with logs.quiet():
+                res = relax(fm, r.solver, energy, nu_start=SNAP_NU_START, max_steps=SNAP_STEPS,
+                            nu_max=SNAP_NU_MAX, done=lambda: energy() < e0 - 1e-9 * abs(e0))
+            tried.append({"side": sign, "steps": res.steps, "energy": res.energy_end,
+                          "max_abs_eta_prime_w": self._slope(), "converged": res.converged,
+                          "stopped": res.stopped})
+            same = inv is None or abs(inv() - inv0) < INVARIANT_CHANGE
+            if res.converged and same and res.energy_end < e0 - 1e-9 * abs(e0):
+                record.update(snapped=True, energy=res.energy_end, side=sign,
+                              relaxation_steps=res.steps)
+                return record
+        fm.u.x.array[:] = u0
+        record["attempts"] = tried
+        return record
+
+    def _slope(self):
+        """max |eta' W| of the current state (Wunderlich), or None."""
+        margin = self.run.solver.striction_margin()
+        return float(2.0 * (1.0 - margin)) if np.isfinite(margin) else None
 
     def observe(self, values, t):
         from .simulation import _snapshot, point_observables

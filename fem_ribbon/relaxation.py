@@ -29,6 +29,7 @@ class RelaxationResult:
     energy_start: float
     energy_end: float
     message: str
+    stopped: str = ""  # why the descent ended before its final solve (steps, viscosity, time)
 
 
 # Newton iterations allowed to an early final solve (relax's `done`): one that needs more is
@@ -43,16 +44,18 @@ NU_ESCAPE = 1.0e2  # viscosity that starts a descent from a saddle (no eigenvalu
 
 
 def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps=600,
-          done=None):
+          done=None, nu_max=1.0e12):
     """Descend from the current state to an equilibrium; `energy()` returns E [J].
 
     `done`, if given, is a test of a state (e.g. "below the saddle we left"): once the
     descent's state passes it, the final solve at nu = 0 is tried early, and its result is
     kept if it converges and passes the test too; else the descent goes on from where it was.
+    The descent gives up when its proximal steps need a viscosity above `nu_max`: its steps
+    are then too short to arrive anywhere (a bounded-cost attempt, e.g. a snap).
     """
     fm = formulation
     nu_c = fm.c["relaxation.viscosity"]
-    nu, steps, failed = nu_start, 0, 0
+    nu, steps, failed, stopped = nu_start, 0, 0, f"the cap of {max_steps} steps"
     next_try, gap = 0, 1
     e0 = energy()
     nu_c.value = 0.0
@@ -71,7 +74,8 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
                 fm.u.x.array[:] = saved  # SNES left its last trial state in u
                 failed += 1
                 nu *= 2.0
-                if nu > 1e12:
+                if nu > nu_max:
+                    stopped = f"nu = {nu:.3g}, above {nu_max:.3g}: the proximal steps kept failing"
                     break
                 continue
             if its <= 5:
@@ -80,6 +84,7 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
                 kept = fm.u.x.array.copy()
                 nu_c.value = 0.0
                 if solver.solve(max_it=EARLY_NEWTON)[0] and done():
+                    stopped = "an early final solve"
                     break
                 fm.u.x.array[:] = kept  # too early: wait twice as long for the next try
                 gap *= 2
@@ -87,6 +92,8 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
             if steps % 20 == 0:
                 log.info(f"  relaxation step {steps}: nu = {nu:.3g}, E = {energy():.10g}, "
                          f"Newton {its}, residual {res:.2e}")
+        if nu <= nu_stop:
+            stopped = f"the viscosity nu = {nu:.3g} (small: near an equilibrium)"
         nu_c.value = 0.0
         saved = fm.u.x.array.copy()
         ok, its, res, reason = solver.solve()
@@ -94,11 +101,12 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
             fm.u.x.array[:] = saved
         msg = (f"relaxed in {steps} steps ({failed} retried), E {e0:.10g} -> {energy():.10g}"
                if ok else f"relaxation stopped after {steps} steps: the final solve at nu = 0 "
-               f"did not converge (SNES reason {reason}, residual {res:.3e})")
+               f"did not converge (SNES reason {reason}, residual {res:.3e}); the descent ended "
+               f"at {stopped}")
     finally:
         nu_c.value = 0.0
     log.info("fem_ribbon: " + msg)
-    return RelaxationResult(bool(ok), steps, failed, e0, energy(), msg)
+    return RelaxationResult(bool(ok), steps, failed, e0, energy(), msg, stopped)
 
 
 def proximal_curvature(formulation, mode):

@@ -125,8 +125,10 @@ class Load:
                         "the predicted state")
     snap: bool = param(True, "a step that fails at the smallest increment from a converged "
                        "state (the branch ends at a fold of the load) is taken by relaxing the "
-                       "last state, pushed along its lowest modes, at the new load: the snap of "
-                       "a load-controlled strip (`snap` in the step's observables)")
+                       "last state, pushed along its softest mode, at the new load: the snap of "
+                       "a load-controlled strip (`snap` in the step's observables and in "
+                       "summary.json's `snaps`); a bounded attempt, its failure says what the "
+                       "descent reached")
     ramp: tuple = param((), "list of `{parameter, start, stop}`: each parameter goes linearly "
                         "from start to stop along the path", shown_range="list of tables")
 

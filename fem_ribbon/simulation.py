@@ -511,6 +511,9 @@ def _summary(scene, fm, solver, sampler, steps, failure, jit, dofs, t_start):
                              residual=st.residual, retries=st.retries, **st.values,
                              **st.observables) for st in steps],
     }
+    snaps = [dict(st.observables["snap"], step=st.step) for st in steps if "snap" in st.observables]
+    if snaps:  # where the path met a fold of the load and jumped to another branch
+        s["snaps"] = snaps
     if failure:
         s["failure"] = {"message": str(failure), "snes_reason": failure.reason,
                         "step": failure.step, "t": failure.t, "residual": failure.residual}

@@ -21,7 +21,7 @@ from .stepsize import Stepsize
 log = logging.getLogger(__name__)
 
 __all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
-           "snes_reason_name", "striction_limit_note"]
+           "snes_reason_name", "striction_limit_note", "snap_note"]
 
 DEFAULT_OPTIONS = {
     "snes_type": "newtonls",
@@ -52,6 +52,23 @@ def striction_limit_note(slope):
         return ""
     return (f"; at the last converged step the striction line is at an edge "
             f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model")
+
+
+def snap_note(record):
+    """What a failure says about a snap tried at the fold (PathActions.snap's record)."""
+    if not record:
+        return ""
+    parts = []
+    for a in record.get("attempts", []):
+        e0, e = record["energy_before"], a["energy"]
+        slope = a["max_abs_eta_prime_w"]
+        parts.append(f"side {a['side']:+.0f}: E {e0:.6g} -> {e:.6g} "
+                     f"({100.0 * (e - e0) / abs(e0) if e0 else 0.0:+.3g}%) in {a['steps']} "
+                     "proximal steps" + (f", max |eta' W| = {slope:.4g} of 2" if slope else "")
+                     + f", stopped at {a['stopped']}"
+                     + ("" if a["converged"] else ", final solve at nu = 0 failed"))
+    return ("; a snap to another branch was tried (load.snap) and did not reach an equilibrium "
+            "(" + "; ".join(parts) + ")")
 
 
 def twist_indeterminate(scene):
@@ -298,7 +315,10 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
     step's observables as `symmetry_broken`); the same increment is then solved again from
     there, for index = 0, 1, ... up to SYMMETRY_MODES.  The increment is a Stepsize.
 
-    A failed increment is halved (up to load.max_retries times); then SolveFailure is raised
+    A failed increment is halved (up to load.max_retries times); when the smallest one fails
+    from a converged state (not at the striction line), the path may have met a fold of the
+    load: `actions.snap` then tries to jump to another branch at the new load, as a
+    load-controlled strip does (recorded in the step's observables as `snap`).  Then SolveFailure is raised
     with the converged steps attached as `.steps`, and the formulation holds the last
     converged state, so nothing computed is lost.
     """
@@ -358,7 +378,7 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
             if ok:
                 its, res = solver.snes.getIterationNumber(), solver.history[-1][1] if solver.history else 0.0
         striction = solver.domain_violations > violations
-        snapped = None
+        snapped = snap_tried = None
         if not ok:
             formulation.u.x.array[:] = saved
             retries += 1
@@ -367,13 +387,14 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
                 # the smallest increment fails from a converged state: the branch may end at
                 # a fold of the load, where a load-controlled strip snaps to another branch
                 formulation.u.x.array[:] = converged
-                snapped = actions.snap(t)
-                ok = snapped is not None
+                snap_tried = actions.snap(t, t_new)
+                ok = bool(snap_tried and snap_tried["snapped"])
                 if ok:
+                    snapped = snap_tried
                     its, res = solver.snes.getIterationNumber(), solver.history[-1][1] if solver.history else 0.0
                     log.info(f"  step at t = {t_new:.4g}: the branch ends (a fold of the load); "
-                           f"snapped to another branch, energy {snapped['energy_before']:.8g} -> "
-                           f"{snapped['energy']:.8g}")
+                             f"snapped to another branch, energy {snapped['energy_before']:.8g} -> "
+                             f"{snapped['energy']:.8g}")
                 else:
                     formulation.u.x.array[:] = saved
         if not ok:
@@ -399,7 +420,7 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
                           "rectangular ones): more load steps, or gentler slopes of the "
                           "ribbon.geodesic_curvature and edge_offset tables")
                        if striction else "")
-                    + striction_limit_note(slope)
+                    + striction_limit_note(slope) + snap_note(snap_tried)
                     + ("; if the path meets a fold here (the load cannot grow further on this "
                        "branch), continuation.method = 'arclength' follows it round"
                        if not striction and slope <= 2.0 * (1.0 - STRICTION_NEAR) else ""),
