@@ -5,7 +5,6 @@ end clamp turns about e_y: the arch meets a fold of the end angle (test_continua
 turned_arch) and, as under load control, snaps onto the inverted arch.  Independent truth: the
 inverted arch reached without any snap, from the start perturbed the other way and stepped
 straight to the same end angle, and the dense constrained Hessian of the end state."""
-import numpy as np
 import pytest
 from mpi4py import MPI
 
