@@ -24,7 +24,7 @@ __all__ = [
     "assemble_vector", "assemble_matrix", "apply_lifting", "set_bc", "create_vector",
     "create_matrix", "XDMFFile", "eval_at_points", "ufl_cell", "dolfinx_version", "is_discontinuous",
     "JIT_COMPILE_ARGS", "configure_jit", "jit_options", "jit_guard", "form", "expression",
-    "function_space", "vector_function_space",
+    "function_space", "vector_function_space", "coordinate_element", "settle_coordinate_element",
 ]
 
 dolfinx_version = dolfinx.__version__
@@ -136,6 +136,47 @@ def jit_guard(comm):
             fcntl.flock(lock, fcntl.LOCK_UN)
 
 
+def coordinate_element(cell, degree=1):
+    """The vector Lagrange coordinate element of a mesh, with ffcx's equispaced variant fixed.
+
+    ffcx 0.5 sets the variant itself, in place, on the ufl.Mesh of the first form it analyses
+    (ffcx/analysis.py, _analyze_form), when the mesh's element has none.  The element is part
+    of the mesh's signature data, hence of every form's and expression's signature, the name of
+    its cached module: a form whose name is computed before the first compilation of a process
+    and one computed after it name different modules.  Which forms come before depends on which
+    ones the cache already holds, so a warm run named some forms differently from the cold run
+    that filled the cache and compiled them again (issue #11).  With the variant given from the
+    start, ffcx leaves the mesh alone and every name is the same in every run.
+    """
+    sub = ufl.FiniteElement("Lagrange", cell, degree, variant="equispaced")
+    return ufl.VectorElement(sub, dim=cell.geometric_dimension())
+
+
+def settle_coordinate_element(domain):
+    """Make the change ffcx 0.5 makes to a ufl.Mesh's coordinate element now (idempotent).
+
+    For meshes not made by interval_mesh_3d (dolfinx.mesh.create_*): form() and expression()
+    call it before compiling, so their names do not depend on what the process compiled
+    before (see coordinate_element).  A no-op on meshes whose element has a variant, and on
+    elements without ufl's variant (newer versions, basix elements).
+    """
+    element = domain.ufl_coordinate_element()
+    sub = getattr(element, "_sub_element", None)
+    if sub is None or getattr(sub, "_variant", "") is not None:
+        return
+    domain._ufl_coordinate_element = ufl.VectorElement(ufl.FiniteElement(
+        sub.family(), sub.cell(), sub.degree(), sub.quadrature_scheme(), variant="equispaced"))
+
+
+def _settle_domains(ufl_object):
+    """settle_coordinate_element on every mesh a UFL form or expression lives on."""
+    domains = ufl_object.ufl_domains() if isinstance(ufl_object, ufl.Form) \
+        else ufl.domain.extract_domains(ufl_object)
+    for domain in domains:
+        if isinstance(domain, ufl.Mesh):
+            settle_coordinate_element(domain)
+
+
 def _comm_of(ufl_object):
     """The communicator of the dolfinx mesh a UFL form or expression lives on."""
     domain = ufl.domain.extract_unique_domain(ufl_object) if not isinstance(ufl_object, ufl.Form) \
@@ -145,12 +186,14 @@ def _comm_of(ufl_object):
 
 def form(ufl_form):
     """dolfinx.fem.form of one UFL form, compiled under jit_guard."""
+    _settle_domains(ufl_form)
     with jit_guard(_comm_of(ufl_form)):
         return dolfinx.fem.form(ufl_form)
 
 
 def expression(ufl_expression, points):
     """dolfinx.fem.Expression at reference points, compiled under jit_guard."""
+    _settle_domains(ufl_expression)
     with jit_guard(_comm_of(ufl_expression)):
         return dolfinx.fem.Expression(ufl_expression, points)
 
@@ -185,7 +228,7 @@ def interval_mesh_3d(comm, n_elements, length, vertices=None):
     else:
         x = np.zeros((0, 3))
         cells = np.zeros((0, 2), dtype=np.int64)
-    domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl_cell(3), 1, dim=3))
+    domain = ufl.Mesh(coordinate_element(ufl_cell(3)))
     return dolfinx.mesh.create_mesh(comm, cells.astype(np.int64), x, domain)
 
 
