@@ -34,14 +34,13 @@ import numpy as np
 from mpi4py import MPI
 
 import basix
-import dolfinx.fem as fem
 
 from . import compat, ops
 from .energy import ribbon_energy_density
 from .scene_tables import AUTO
 
 __all__ = ["ModelChoice", "resolve_auto", "planar", "wunderlich_reasons", "assess",
-           "needs_wunderlich", "model_record", "describe", "warn_outside_validity",
+           "needs_wunderlich", "model_record", "energy_change_density", "describe", "warn_outside_validity",
            "ENERGY_TOLERANCE", "SLOPE_LIMIT", "AUTO"]
 
 log = logging.getLogger(__name__)
@@ -258,22 +257,31 @@ def _max_abs(fm, expr):
     return fm.comm.allreduce(local, op=MPI.MAX)
 
 
-def _energy_change(fm, other):
-    """∫ (e_other − e) dS [J] at the current fields, e_other the density of model `other`."""
-    if other == "rod_out_of_plane":  # the rod's energy in omega2, omega3, which the ribbon has not
+def energy_change_density(fm):
+    """e_other − e at the current fields (dimensionless), e_other the density of the model
+    `assess` compares with (the rod's energy out of the plane for a rod), or None for models
+    without an estimate.
+
+    observables.Sampler integrates it in its one form of scalar functionals (one JIT module
+    less on a cold cache than a form of its own); `assess` reads it there, and only where it is
+    finite (|eta' W| < 2): the other components of that form are separate entries, unharmed
+    by a NaN in this one.
+    """
+    model = fm.scene.model
+    if model == "rod":  # the rod's energy in omega2, omega3, which the ribbon has not
         w = fm.f["omega"]
         B2, C = fm.c["rod.bending_stiffness"][1], fm.c["rod.twisting_stiffness"]
-        delta = -(0.5 * B2 * w[1] ** 2 + 0.5 * C * w[2] ** 2)
-    else:
-        Kr = fm.c["ribbon.natural_curvature"]
-        eta = fm.f["eta"]
-        e_other = ribbon_energy_density(
-            other, fm.f["omega"][0], eta, fm.derivative(eta), fm.c["ribbon.bending_modulus"],
-            fm.c["ribbon.width"], fm.kappa_g_form, (Kr[0], Kr[1], Kr[2]),
-            fm.c["ribbon.poisson_ratio"], ops.UFL, edges=fm.edges(eta))
-        delta = e_other - fm.energy_density
-    local = fem.assemble_scalar(compat.form(delta * fm.dx))
-    return fm.comm.allreduce(local, op=MPI.SUM) * fm.scales.energy
+        return -(0.5 * B2 * w[1] ** 2 + 0.5 * C * w[2] ** 2)
+    if model not in ("sadowsky", "wunderlich"):
+        return None
+    other = "wunderlich" if model == "sadowsky" else "sadowsky"
+    Kr = fm.c["ribbon.natural_curvature"]
+    eta = fm.f["eta"]
+    e_other = ribbon_energy_density(
+        other, fm.f["omega"][0], eta, fm.derivative(eta), fm.c["ribbon.bending_modulus"],
+        fm.c["ribbon.width"], fm.kappa_g_form, (Kr[0], Kr[1], Kr[2]),
+        fm.c["ribbon.poisson_ratio"], ops.UFL, edges=fm.edges(eta))
+    return e_other - fm.energy_density
 
 
 def assess(fm, sampler):
@@ -285,7 +293,7 @@ def assess(fm, sampler):
     if scene.model == "rod":
         if choice is None:
             return None
-        out = {"other_model": "wunderlich", "energy_change": _energy_change(fm, "rod_out_of_plane"),
+        out = {"other_model": "wunderlich", "energy_change": sampler.energy_change(),
                "order": "exact for a planar state: Wunderlich's energy at eta = 0 is the rod's "
                         "bending term; the change is minus the rod's energy out of the plane"}
     elif scene.model in ("sadowsky", "wunderlich"):
@@ -300,7 +308,7 @@ def assess(fm, sampler):
             if e.type != "free" and not fm.closed:
                 ends[name] = float(v)
         out = {"other_model": other, "max_abs_eta_prime_w": slope, "held_end_eta": ends,
-               "energy_change": _energy_change(fm, other) if slope < 2.0 else None,
+               "energy_change": sampler.energy_change() if slope < 2.0 else None,
                "order": "first order: the other model's energy on these fields, not re-solved "
                         "(the re-solved potential differs from it at second order, O(W⁴) "
                         "against O(W²))"}

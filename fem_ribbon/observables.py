@@ -5,7 +5,7 @@ import numpy as np
 import ufl
 
 
-from . import compat, exact, kinematics as kin
+from . import compat, exact, kinematics as kin, model_choice
 from .functionals import Functionals
 from .units import FIELD_DIMENSIONS, ONE
 
@@ -20,6 +20,7 @@ class Sampler:
         self.fm = fm = formulation
         omega = fm.f["omega"]
         gap = fm.quaternion_gap()
+        delta = model_choice.energy_change_density(fm)
         # one form for every scalar observable: a JIT module each would cost a C compilation
         # each on a cold cache, while assembling the unused ones costs next to nothing
         self._functionals = Functionals(fm.mesh, {
@@ -28,6 +29,8 @@ class Sampler:
             "twist": omega[2] * fm.dx,
             "unresolved": 4.0 * ufl.dot(gap, gap) * fm.dx,
             "resolved": ufl.dot(omega, omega) * fm.dx,
+            # what model_choice.assess reports the other model would change
+            "energy_change": 0 if delta is None else delta * fm.dx,
         })
 
     @property
@@ -73,6 +76,10 @@ class Sampler:
     def energy(self):
         """Elastic energy E = ∫ e dS [J]."""
         return self._functionals.values()["energy"] * self.scales.energy
+
+    def energy_change(self):
+        """∫ (e_other − e) dS [J] (model_choice.energy_change_density), 0 for models without."""
+        return self._functionals.values()["energy_change"] * self.scales.energy
 
     def potential(self):
         """Total potential energy E − Σ F·x of the dead end forces [J]: what a stable
