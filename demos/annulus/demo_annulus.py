@@ -209,21 +209,14 @@ if root:
 # ## The overcurved side, alpha < 0
 #
 # For $\alpha < 0$ ($\Omega > 1$) neither the cone nor the flat annulus closes, so the
-# annulus buckles; the buckled branches leave the flat annulus at $\alpha = 0$, like the
-# cones.  To leading order in an amplitude $a$ (our derivation, not the paper's), the strains
-# $\omega_1 = -a\,(2\pi/L)\cos(2\pi n S/L)$, $\omega_2 = \kappa_g$, $\omega_3 = 0$
-# ($\eta = 0$) close the frame when the second-order rotation $\tfrac12\iint \tilde\omega
-# \times \tilde\omega$ cancels $\alpha$:
-#
-# $$\alpha = -\frac{\pi a^2}{2 (n^2 - 1)}, \qquad
-#   E_n \approx (n^2 - 1)\,\frac{2\pi D W c}{L}\,|\alpha|, \quad
-#   c = \frac{1}{\kappa_g W}\ln\frac{1 + \kappa_g W/2}{1 - \kappa_g W/2},$$
-#
-# against $E_{\text{cone}} \approx (2\pi D W c / L)\,\alpha$ on the other side: the two-lobed
-# saddle ($n = 2$, four sign changes of $\omega_1$) is the cheapest, three times the cone's
-# slope.  This agrees with the saddles of Mouthuy et al. (Nat. Commun. 3, 1290, 2012), whose
-# rings "buckle and fold in saddle shapes"; their rings are rods of finite in-plane stiffness
-# that stay planar up to a threshold, so their thresholds are not comparable with the
-# ribbon's, which buckles at $\alpha = 0^-$.  This demo does not compute the lobed branches:
-# Newton from the leading-order shape does not converge in this version (see the issue's
-# report).
+# annulus buckles.  This demo does not compute the buckled branches;
+# benchmarks/results/annulus_overcurved.md records why the obvious routes fail.  In short: the
+# flat annulus under a uniform in-plane moment $M_2 = m$ is an equilibrium for every $m$, and
+# with $\eta$ held at 0 its constrained Hessian is singular at $m = (1 - n^2)\,\kappa_g K$
+# ($K = DWc$, $c$ the log factor above): $n = 0$ is the cone's fold, $n = 2, 3$ the lobed modes
+# $\omega_1 \propto \cos(2\pi n S/L)$, $\omega_3 = 0$.  But with $\eta$ free these modes are
+# not the start of a branch: the $\eta$ equation asks $M_3\,\omega_1 = 0$ at $\eta = 0$,
+# and only the cone has $M_3 = 0$.  The lobed branches need $\eta = O(1)$ at vanishing
+# amplitude; in Sadowsky's limit $\eta = \tan\theta$ with $\theta$ winding through
+# $\pi/2$ (rulings along the centre-line), which the annulus's edge functions forbid
+# ($|\eta| < (1 - \kappa_g W/2)/\sqrt{\kappa_g W(1 - \kappa_g W/4)}$, 4/3 here).
