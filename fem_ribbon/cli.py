@@ -113,15 +113,19 @@ def _parser():
         help="solve the cartesian product of scene values over the MPI ranks",
         description=_text("Solve a scene for every combination of the --param values, cases "
                           "spread over the MPI ranks as they finish (mpi4py.futures), each "
-                          "case on its own rank.  Each case is written atomically into "
+                          "case on its own rank (or, with --ranks-per-case K, on a group of K "
+                          "ranks that solves it together).  Each case is written atomically into "
                           "DIR/case_XXXX (failed.json for a failed one); rank 0 writes "
                           "sweep.csv, sweep.json and a plot.  A re-run with the same "
                           "arguments resumes.",
                           "Exit code 0: every case converged; 1: some failed; 2: invalid "
                           "input (checked for every case before any solve)."),
-        epilog=_text("example:\n"
+        epilog=_text("examples:\n"
                      "  mpirun -n 2 fem-ribbon sweep demos/elastica/elastica.toml \\\n"
-                     "      --param ribbon.width=0.01:0.1:8 --out out/sweep",
+                     "      --param ribbon.width=0.01:0.1:8 --out out/sweep\n"
+                     "  mpirun -n 4 fem-ribbon sweep demos/elastica/elastica.toml \\\n"
+                     "      --param ribbon.width=0.01:0.1:8 --out out/big --ranks-per-case 2 "
+                     "--set mesh.elements=4096",
                      _PETSC_NOTE, _MPI_NOTE))
     w.add_argument("scene", help="TOML scene file")
     w.add_argument("--param", action="append", required=True, metavar="KEY=VALUES",
@@ -141,6 +145,11 @@ def _parser():
                    help="each case of a chunk starts from the equilibrium of the one before: "
                         "the branch continued along the first parameter (a scene without "
                         "load.ramp; use a large --chunk to follow the whole axis)")
+    w.add_argument("--ranks-per-case", type=int, default=1, metavar="K",
+                   help="MPI ranks that solve each case together, its mesh partitioned over "
+                        "them (big cases): the ranks are split into groups of K, which take "
+                        "chunks as they finish; K must divide the number of ranks (default 1: "
+                        "every case on one rank)")
     w.add_argument("--plot", default="energy", metavar="NAME",
                    help="observable plotted against the first parameter (default: energy)")
     sub.add_parser(
@@ -249,7 +258,8 @@ def _sweep(args, petsc):
         if chunk < 1:
             raise SceneError(f"--chunk {chunk}: must be an integer >= 1")
         rows = run_sweep(args.scene, args.param, Path(args.out), args.set, petsc, chunk=chunk,
-                         warm=not args.cold, plot=args.plot, follow=args.follow)
+                         warm=not args.cold, plot=args.plot, follow=args.follow,
+                         ranks_per_case=args.ranks_per_case)
     except SceneError as e:
         from mpi4py import MPI
         if MPI.COMM_WORLD.rank == 0:

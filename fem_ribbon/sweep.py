@@ -1,27 +1,37 @@
 """Parameter sweeps: the cartesian product of scene values, one case per solve, across MPI ranks.
 
 `mpirun -n N fem-ribbon sweep SCENE --param ribbon.width=0.01:0.4:32 --out DIR` solves every
-case on one rank (simulation.run on MPI.COMM_SELF).  The cases are ordered with the first
-parameter varying fastest and cut into chunks of consecutive values along it; a chunk is the
-unit of scheduling, and inside a chunk each case starts from the start state of the one before
-(its neighbour along the first axis), so a result depends on the chunking but never on the
-number of ranks or on which rank ran it.  With `follow`, a case starts from the neighbour's
-equilibrium instead: natural-parameter continuation of the branch along the first axis, for
-scenes without a load path of their own (no ramps, no arclength), so that each case's state
-is the continuation of the one before, not another branch a cold start may land on.  Chunks are handed out dynamically by mpi4py.futures
-(MPICommExecutor): its master only dispatches, so rank 0 also solves chunks itself while the
-executor's manager thread feeds the other ranks.
+case on one rank (simulation.run on MPI.COMM_SELF; or on K ranks, below).  The cases are
+ordered with the first parameter varying fastest and cut into chunks of consecutive values
+along it; a chunk is the unit of scheduling, and inside a chunk each case starts from the
+start state of the one before (its neighbour along the first axis), so a result depends on the
+chunking but never on the number of ranks or on which rank ran it (with K > 1 ranks per case,
+on K to the solver's tolerance only: the mesh is partitioned otherwise).  With `follow`, a case
+starts from the neighbour's equilibrium instead: natural-parameter continuation of the branch
+along the first axis, for scenes without a load path of their own (no ramps, no arclength), so
+that each case's state is the continuation of the one before, not another branch a cold start
+may land on.  Chunks are handed out dynamically by mpi4py.futures (MPICommExecutor): its master
+only dispatches, so rank 0 also solves chunks itself while the executor's manager thread feeds
+the other ranks.
+
+With `ranks_per_case` K > 1 (big cases), COMM_WORLD is split into groups of K consecutive
+ranks and each case is solved collectively on its group's communicator (a mesh partitioned
+over K ranks).  The scheduling is then done among the group leaders (their own communicator,
+with the same executor); a leader broadcasts each chunk it takes to its group, the group
+solves it together, and the leader alone writes the case directories and logs the case lines.
+Within a chunk every case is solved on the same group, so warm starts (same partition) hold.
 
 Every process keeps its last case's live objects and hands them to the next one
 (simulation.run(reuse=...)): the scenes of a sweep over values held by Constants (width,
 length, Poisson ratio, stiffnesses, loads; formulation.RETARGETABLE) share one formulation, so
 no form is built or compiled again after a process's first case.
 
-Each case is written into DIR/.case_XXXX.tmp<pid> and renamed to DIR/case_XXXX when it ends:
-its run's outputs, or failed.json with the reason.  A re-run with the same arguments skips the
-case directories that exist (resume), but solves again a case that failed by an error that
-is not the case's own (CASE_ERRORS: its solve or its scene).  Rank 0 then reads them all back and writes sweep.csv,
-sweep.json and a plot of an observable against the first parameter.
+Each case is written into DIR/.case_XXXX.tmp<pid> (the pid of its group's leader) and renamed
+to DIR/case_XXXX when it ends: its run's outputs, or failed.json with the reason.  A re-run
+with the same arguments skips the case directories that exist (resume), but solves again a
+case that failed by an error that is not the case's own (CASE_ERRORS: its solve or its scene).
+Rank 0 then reads them all back and writes sweep.csv, sweep.json and a plot of an observable
+against the first parameter.
 """
 import csv
 import dataclasses
@@ -51,7 +61,7 @@ from .scene_tables import TABLES
 log = logging.getLogger(__name__)
 
 __all__ = ["Axis", "Case", "parse_param", "cases_of", "chunks_of", "plan", "run_sweep",
-           "solve_chunk", "collect", "case_name", "DEFAULT_CHUNK"]
+           "solve_chunk", "collect", "case_name", "check_ranks_per_case", "DEFAULT_CHUNK"]
 
 DEFAULT_CHUNK = 4  # consecutive values of the first parameter solved in a row (warm starts)
 SPEC_FILE = "sweep_spec.json"  # the arguments of the sweep that made DIR: a resume must match
@@ -207,30 +217,72 @@ def _warm_or_cold(state):
 
 _LAST = {}  # this process's last Simulation: its compiled forms serve the next case (reuse)
 
+# the communicator this process solves its cases on, and what its leader (rank 0 of it) names
+# a case by: the leader's pid (its temporary directory) and COMM_WORLD rank (the record's rank)
+_GROUP = {"comm": MPI.COMM_SELF, "pid": os.getpid(), "rank": MPI.COMM_WORLD.rank}
+_SPLITS = {}  # (communicator handle, K) -> (group, leaders): split once, kept for reuse
+
+
+def check_ranks_per_case(k, size):
+    """SceneError unless k is an integer >= 1 that divides the number of ranks `size`."""
+    divisors = [d for d in range(1, size + 1) if size % d == 0]
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1 or size % k:
+        raise SceneError(f"--ranks-per-case {k}: must divide the number of MPI ranks ({size}): "
+                         f"one of {', '.join(map(str, divisors))}")
+
+
+def _split(comm, k):
+    """(group, leaders): `comm` cut into groups of k consecutive ranks, and the communicator of
+    the groups' rank 0 (MPI.COMM_NULL on the other ranks).  k = 1: COMM_SELF and `comm`.
+    Collective.  The split of a (comm, k) is kept: the next sweep's cases then reuse the last
+    one's formulation (simulation._reusable wants the same communicator object)."""
+    if k == 1:
+        return MPI.COMM_SELF, comm
+    key = (comm.py2f(), k)
+    if key not in _SPLITS:
+        group = comm.Split(comm.rank // k, comm.rank)
+        leaders = comm.Split(0 if group.rank == 0 else MPI.UNDEFINED, comm.rank)
+        _SPLITS[key] = (group, leaders)
+    return _SPLITS[key]
+
+
+def _join(group):
+    """Make `group` this process's solving communicator; its leader's pid and rank shared."""
+    named = (os.getpid(), MPI.COMM_WORLD.rank)
+    pid, rank = group.bcast(named, root=0) if group.size > 1 else named
+    _GROUP.update(comm=group, pid=pid, rank=rank)
+
 
 def _solve_case(job, case, state):
     """Solve one case into its directory; returns (record, start state for the next case)."""
     from .simulation import run
     from .solver import SolveFailure
     from .starts import capture_state
+    group = _GROUP["comm"]
+    leader = group.rank == 0  # writes the case; the group's other ranks only solve
     out = Path(job["out"])
     final = out / case_name(case.index)
-    tmp = out / f".{case_name(case.index)}.tmp{os.getpid()}"
-    shutil.rmtree(tmp, ignore_errors=True)
+    tmp = out / f".{case_name(case.index)}.tmp{_GROUP['pid']}"  # the same on every rank
+    if leader:
+        shutil.rmtree(tmp, ignore_errors=True)
     t0 = time.perf_counter()
-    record = {"case": case.index, "params": case.params, "rank": MPI.COMM_WORLD.rank,
+    record = {"case": case.index, "params": case.params, "rank": _GROUP["rank"],
               "warm_start": state is not None}
     next_state = None
+    # the sweep's line per case stands for the case's own lines; the leader's warnings stand
+    # for its group's, which a collective solve logs alike
+    quiet = logging.WARNING if leader else logging.ERROR
     try:
         scene = scene_from_dict(_given_with(job["given"], case.params), source=job["source"])
-        with logs.quiet():  # the sweep's line per case stands for the case's own lines
-            sim = run(scene, tmp, comm=MPI.COMM_SELF, petsc_options=job["petsc"],
+        with logs.quiet(quiet):
+            sim = run(scene, tmp, comm=group, petsc_options=job["petsc"],
                       initial=_warm_or_cold(state), reuse=_LAST.pop("sim", None))
         record["status"] = "ok"
         next_state = capture_state(sim.formulation) if job["follow"] else sim.start_state
         _LAST["sim"] = sim
     except Exception as err:  # one bad case never stops the sweep (KeyboardInterrupt does)
-        tmp.mkdir(parents=True, exist_ok=True)
+        if leader:
+            tmp.mkdir(parents=True, exist_ok=True)
         record.update(status="failed", error=type(err).__name__, message=str(err),
                       snes_reason=getattr(err, "reason", None), step=getattr(err, "step", None))
         if not isinstance(err, (SolveFailure, SceneError)):
@@ -241,6 +293,13 @@ def _solve_case(job, case, state):
         if sim is not None:
             _LAST["sim"] = sim
     record["wall_time_s"] = time.perf_counter() - t0
+    if leader:
+        _write_case(out, case, tmp, final, record)
+    return record, next_state
+
+
+def _write_case(out, case, tmp, final, record):
+    """The case's record into its temporary directory, then that renamed to the case's."""
     _write_json(tmp / ("failed.json" if record["status"] == "failed" else "case.json"), record)
     if final.exists():  # an earlier attempt that failed by no fault of the case
         old = out / f".{case_name(case.index)}.old{os.getpid()}"
@@ -250,25 +309,46 @@ def _solve_case(job, case, state):
         os.rename(tmp, final)  # atomic: the case exists whole or not at all
     except OSError:  # another run wrote it meanwhile: keep that one
         shutil.rmtree(tmp, ignore_errors=True)
-    return record, next_state
 
 
 def solve_chunk(job, chunk):
     """Solve a chunk's cases in order, each (with warm starts) from the one before; skips cases
-    already done.  Runs on any rank; returns the records of the cases it solved."""
+    already done.  Runs on any rank, collectively on its group (_GROUP) when that has several
+    ranks; returns the records of the cases it solved."""
+    group = _GROUP["comm"]
+    done = [_is_done(Path(job["out"]), c) for c in chunk] if group.rank == 0 else None
+    if group.size > 1:  # the leader's view: the group solves the same cases
+        done = group.bcast(done, root=0)
     records, state = [], None
-    for case in chunk:
-        if _is_done(Path(job["out"]), case):
+    for case, skip in zip(chunk, done):
+        if skip:
             state = None  # its state is not in memory: the next case starts cold
             continue
         record, state = _solve_case(job, case, state if job["warm"] else None)
         records.append(record)
+        if group.rank != 0:  # the leader logs the group's case
+            continue
         shown = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
                           for k, v in case.params.items())
         log.info(f"fem_ribbon sweep: case {case.index} ({shown}) {record['status']} on rank "
                  f"{record['rank']} in {record['wall_time_s']:.2f} s",
                  extra=logs.progress(case.index + 1, job["cases"], any_rank=True))
     return records
+
+
+def _solve_in_group(job, chunk):
+    """On a group leader: send the chunk to its group, then solve it with the group."""
+    group = _GROUP["comm"]
+    if group.size > 1:
+        group.bcast(chunk, root=0)
+    return solve_chunk(job, chunk)
+
+
+def _serve_leader(job):
+    """On a group's other ranks: solve each chunk the leader sends, until it sends None."""
+    group = _GROUP["comm"]
+    while (chunk := group.bcast(None, root=0)) is not None:
+        solve_chunk(job, chunk)
 
 
 def _schedule(executor, chunks, job, n_remote):
@@ -279,7 +359,7 @@ def _schedule(executor, chunks, job, n_remote):
     def feed(_done=None):
         with lock:  # also held while appending, so `futures` is complete once pending is empty
             if pending:
-                f = executor.submit(solve_chunk, job, pending.popleft())
+                f = executor.submit(_solve_in_group, job, pending.popleft())
                 futures.append(f)
                 f.add_done_callback(feed)
 
@@ -290,7 +370,7 @@ def _schedule(executor, chunks, job, n_remote):
             chunk = pending.popleft() if pending else None
         if chunk is None:
             break
-        records += solve_chunk(job, chunk)
+        records += _solve_in_group(job, chunk)
     with lock:
         started = list(futures)
     for f in started:
@@ -299,9 +379,9 @@ def _schedule(executor, chunks, job, n_remote):
 
 
 def _warm_up(job, case):
-    """Build (and compile, on a cold cache) the formulation of a case and keep it for this
-    process's first case.  Rank 0 does it first, alone: dolfinx's JIT makes a process wait,
-    with a timeout, for a module that another process is compiling."""
+    """Build (and compile, on a cold cache) the formulation of a case on this process's group
+    and keep it for its first case.  Rank 0's group does it first, alone: dolfinx's JIT makes
+    a process wait, with a timeout, for a module that another process is compiling."""
     from . import compat
     from .formulation import Formulation
     from .observables import Sampler
@@ -311,11 +391,36 @@ def _warm_up(job, case):
     from .simulation import Simulation
     try:
         scene = scene_from_dict(_given_with(job["given"], case.params), source=job["source"])
-        fm = Formulation(scene, MPI.COMM_SELF)
+        fm = Formulation(scene, _GROUP["comm"])
         solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options, job["petsc"])
         _LAST["sim"] = Simulation({}, fm, solver, Sampler(fm), OutputFields(fm), [], {})
     except Exception:  # the case itself will record what is wrong
         pass
+
+
+def _solve_all(job, chunks, todo, comm, k):
+    """Every chunk solved once over `comm` in groups of k ranks; the records on comm's rank 0
+    (None elsewhere).  Collective."""
+    group, leaders = _split(comm, k)
+    first = comm.rank < k  # rank 0's group
+    if todo and first:  # compiles, if the cache is cold; then the others load it
+        _warm_up(job, todo[0])
+    comm.barrier()
+    if todo and not first:  # rank 0's group is solving meanwhile: its first chunk is out
+        _warm_up(job, todo[0])
+    records = None
+    if group.rank != 0:
+        _serve_leader(job)
+    elif leaders.size == 1:
+        records = [r for c in chunks for r in _solve_in_group(job, c)]
+    else:
+        from mpi4py.futures import MPICommExecutor
+        with MPICommExecutor(leaders, root=0) as executor:
+            if executor is not None:
+                records = _schedule(executor, chunks, job, leaders.size - 1)
+    if group.rank == 0 and group.size > 1:  # the group's chunks are done: release its ranks
+        group.bcast(None, root=0)
+    return records
 
 
 def _spec_of(scene_path, params, overrides, chunk, warm, follow):
@@ -340,11 +445,14 @@ def _check_spec(out, spec):
 
 
 def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=DEFAULT_CHUNK,
-              warm=True, plot="energy", comm=MPI.COMM_WORLD, follow=False):
+              warm=True, plot="energy", comm=MPI.COMM_WORLD, follow=False, ranks_per_case=1):
     """Run (or resume) a sweep on every rank of `comm`; returns the table's rows (every rank).
     `follow`: each case of a chunk starts from the equilibrium of the one before (module doc).
+    `ranks_per_case`: each case solved on a group of that many ranks (it must divide
+    comm.size).
 
     Collective.  Raises SceneError, on every rank, before any solve for a bad key or value."""
+    check_ranks_per_case(ranks_per_case, comm.size)
     # PETSc's initialisation (at the import of petsc4py.PETSc) is collective on COMM_WORLD:
     # every rank must pass it here, before rank 0 alone compiles and the ranks part ways; the
     # other imports are done here too, by all ranks at once
@@ -370,27 +478,22 @@ def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=D
            "cases": len(cases)}
     chunks = chunks_of(cases, axes, chunk)
     todo = [c for c in cases if not _is_done(out, c)]
+    per_case = f", {ranks_per_case} per case" if ranks_per_case > 1 else ""
     log.info(f"fem_ribbon sweep: {len(cases)} case(s) of {', '.join(a.key for a in axes)}, "
-             f"{len(cases) - len(todo)} already done, in chunks of {chunk} on {comm.size} MPI rank(s)")
+             f"{len(cases) - len(todo)} already done, in chunks of {chunk} on {comm.size} MPI "
+             f"rank(s){per_case}")
     t0 = time.perf_counter()
-    if todo and comm.rank == 0:  # compiles, if the cache is cold; then the others load it
-        _warm_up(job, todo[0])
-    comm.barrier()
-    if todo and comm.rank != 0:  # rank 0 is solving meanwhile: its first chunk is already out
-        _warm_up(job, todo[0])
-    if comm.size == 1:
-        records = [r for c in chunks for r in solve_chunk(job, c)]
-    else:
-        from mpi4py.futures import MPICommExecutor
-        records = None
-        with MPICommExecutor(comm, root=0) as executor:
-            if executor is not None:
-                records = _schedule(executor, chunks, job, comm.size - 1)
+    _join(_split(comm, ranks_per_case)[0])
+    try:
+        records = _solve_all(job, chunks, todo, comm, ranks_per_case)
+    finally:  # a later solve_chunk outside a sweep solves alone
+        _join(MPI.COMM_SELF)
     rows = None
     if comm.rank == 0:
         rows = collect(out, axes, cases)
         _write_tables(out, axes, rows, plot, {
-            "ranks": comm.size, "chunk": chunk, "warm": warm, "follow": job["follow"],
+            "ranks": comm.size, "ranks_per_case": ranks_per_case, "chunk": chunk, "warm": warm,
+            "follow": job["follow"],
             "cases_solved": len(records),
             "cases_skipped": len(cases) - len(records),
             "wall_time_s": time.perf_counter() - t0,

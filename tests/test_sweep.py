@@ -1,7 +1,7 @@
-"""Parameter sweeps (fem_ribbon.sweep): the same table on 2 ranks as serially, resume, a failed
-case recorded while the others complete, validation before any solve; and
-Formulation.retarget (one set of compiled forms for another width, length, ν or stiffness)
-against fresh formulations."""
+"""Parameter sweeps (fem_ribbon.sweep): the same table on 2 ranks as serially (one case per
+rank, or each case on both), resume, a failed case recorded while the others complete,
+validation before any solve; and Formulation.retarget (one set of compiled forms for another
+width, length, ν or stiffness) against fresh formulations."""
 import json
 import os
 import shutil
@@ -93,23 +93,65 @@ def test_serial_sweep_table(serial):
     assert json.loads((out / "sweep.json").read_text())["cases_solved"] == 4
 
 
-@pytest.mark.mpi
-def test_two_ranks_give_the_serial_table(serial, tmp_path):
+def _sweep_on_two_ranks(out, *extra):
+    """`mpirun -n 2 fem-ribbon sweep` of the serial fixture's cases: the finished process."""
     mpirun = shutil.which("mpirun")
     if mpirun is None:
         pytest.skip("mpirun not installed")
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    out = tmp_path / "mpi"
     cmd = [mpirun, "-n", "2", "--oversubscribe", sys.executable, "-m", "fem_ribbon", "sweep",
-           str(SCENE), "--param", WIDTHS, "--out", str(out), "--chunk", "2"]
+           str(SCENE), "--param", WIDTHS, "--out", str(out), "--chunk", "2", *extra]
     for s in BASE:
         cmd += ["--set", s]
-    r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.mpi
+def test_two_ranks_give_the_serial_table(serial, tmp_path):
+    out = tmp_path / "mpi"
+    r = _sweep_on_two_ranks(out)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     rows = json.loads((out / "sweep.json").read_text())["cases"]
     _same_table(serial[1], rows)
     assert {row["rank"] for row in rows} == {0, 1}  # rank 0 solves too
+
+
+@pytest.mark.mpi
+def test_two_ranks_per_case_give_the_serial_table(serial, tmp_path):
+    """--ranks-per-case 2 on 2 ranks: one group, every case's mesh partitioned over both."""
+    out = tmp_path / "group"
+    r = _sweep_on_two_ranks(out, "--ranks-per-case", "2")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    meta = json.loads((out / "sweep.json").read_text())
+    _same_table(serial[1], meta["cases"])
+    assert meta["ranks_per_case"] == 2 and meta["cases_solved"] == 4
+    assert [row["rank"] for row in meta["cases"]] == [0] * 4  # the group's leader's rank
+    assert [row["warm_start"] for row in meta["cases"]] == [0, 1, 0, 1]  # as serially
+    for i in range(4):  # solved on the sub-communicator of 2 ranks, written once
+        assert json.loads((out / f"case_{i:04d}" / "summary.json").read_text())["mpi_ranks"] == 2
+    assert not list(out.glob(".case_*"))
+    # one line per case, from the leader only (extra=ANY_RANK would let the other rank print)
+    assert sum(" case 1 " in line for line in r.stdout.splitlines()) == 1, r.stdout
+
+
+@pytest.mark.mpi
+def test_ranks_per_case_must_divide_the_ranks(tmp_path):
+    out = tmp_path / "bad"
+    r = _sweep_on_two_ranks(out, "--ranks-per-case", "3")
+    assert r.returncode == 2, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "--ranks-per-case 3" in r.stderr and "1, 2" in r.stderr, r.stderr[-3000:]
+    assert not out.exists()  # refused before anything was written or solved
+
+
+@pytest.mark.parametrize("k", [0, 2])
+def test_bad_ranks_per_case_is_refused_on_one_rank(k, tmp_path):
+    out = tmp_path / "bad"
+    with pytest.raises(SceneError, match=f"--ranks-per-case {k}: must divide"):
+        run_sweep(SCENE, [WIDTHS], out, BASE, ranks_per_case=k)
+    assert main(["sweep", str(SCENE), "--param", WIDTHS, "--out", str(out),
+                 "--ranks-per-case", str(k)]) == 2
+    assert not out.exists()
 
 
 def test_resume_skips_done_cases_and_gives_the_same_table(serial, tmp_path):
