@@ -8,6 +8,7 @@ key is checked by its own Spec (fem_ribbon.schema), then the rules that tie keys
 (fem_ribbon.scene_rules) run, so every error names a key before any solve.
 """
 import copy
+from dataclasses import replace
 import tomllib
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from .scene_tables import (AUTO, DEFAULTS, END_DEFAULTS, END_TYPES, MODELS, OBSE
 
 __all__ = ["SceneError", "held_taut", "Scene", "End", "Ramp", "load_scene", "read_scene_file",
            "scene_from_dict", "parse_override", "apply_overrides", "ramp_values", "snapshot_fractions",
+           "implicit_ramps", "path_scene",
            "markdown_table", "DEFAULTS", "END_DEFAULTS", "RAMPABLE", "MODELS", "END_TYPES",
            "OBSERVABLES"]
 
@@ -99,6 +101,33 @@ def snapshot_fractions(scene):
     r = scene.ramps[0]
     a, b = r.start[0], r.stop[0]
     return [0.0 if a == b else (v - a) / (b - a) for v in snaps]
+
+
+# the end values a scene without load.ramp applies all at once; they are the ones a path from
+# rest can ramp (RAMPABLE), every other key stays what the scene says
+END_LOADS = ("force", "moment", "displacement", "rotation_angle")
+
+
+def implicit_ramps(scene):
+    """Ramps from rest (0) to the scene's value of every non-zero end load, for a scene
+    without load.ramp: the load path the solver falls back to when Newton cannot take the
+    whole load in one step (fem_ribbon.solver.run_load_path)."""
+    ramps = []
+    for name, e in scene.ends.items():
+        for key in END_LOADS:
+            value = tuple(float(v) for v in np.atleast_1d(getattr(e, key)))
+            if any(value):
+                ramps.append(Ramp(f"{name}.{key}", (0.0,) * len(value), value))
+    return tuple(ramps)
+
+
+def path_scene(scene):
+    """The scene whose ramps a load path follows: the scene itself if it has ramps, else the
+    scene with implicit_ramps (the same scene when it has no end load either)."""
+    if scene.ramps:
+        return scene
+    ramps = implicit_ramps(scene)
+    return replace(scene, load=replace(scene.load, ramp=ramps)) if ramps else scene
 
 
 def ramp_values(scene, t):

@@ -14,7 +14,7 @@ from petsc4py import PETSc
 import basix
 
 from . import compat, logs
-from .scene import SceneError, held_taut, ramp_values
+from .scene import SceneError, held_taut, path_scene, ramp_values
 from .sparsity import nonzero_matrix
 from .stepsize import Stepsize
 
@@ -349,6 +349,10 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
     """
     from .path_actions import PathActions
     actions = actions or PathActions()
+    # a scene without ramps but with end loads is the same path from rest to its loads
+    # (scene.implicit_ramps): its first step is the whole load at once, as before, and a
+    # failed one is halved like a ramped step's instead of stopping the run
+    scene = path_scene(scene)
     load = scene.load
     n_steps = load.steps if scene.ramps else 1
     dt_nominal = 1.0 / n_steps

@@ -296,7 +296,8 @@ def _alpha_of_shortening(delta_over_L):
 def check_pinned_elastica(sim, expect):
     """Pinned–pinned strip under end shortening Delta along the path: the closed form
     exact.elastica_pinned at the alpha whose Delta/L is the prescribed one (brentq), in the
-    axial force P/P_E and the midspan deflection.  At Delta = 0 the strip is straight and
+    axial force P/P_E and the midspan deflection; with expect.stable, no negative eigenvalue
+    at any step (output.stability).  At Delta = 0 the strip is straight and
     unloaded in bending: deflection 0, energy 0 (the axial force, any P <= P_E, is not checked)."""
     s = _scene(sim)
     B, L = _stiffness(s), s.length
@@ -319,6 +320,8 @@ def check_pinned_elastica(sim, expect):
             errors = {"P": _rel(P / P_E, ref["P_over_PE"]),
                       "deflection": _rel(row["midspan_deflection"] / L, ref["deflection_over_L"])}
         _assert_small(errors, expect["tol"], f"step {row['step']} (Delta/L = {delta:.4g})")
+        if expect.get("stable"):  # the elastica's first mode is stable under end shortening
+            assert row["negative"] == 0, f"step {row['step']}: {row['negative']} negative eigenvalues"
     _eta_is_zero(sim, expect.get("eta_tol", 1e-8))
 
 
