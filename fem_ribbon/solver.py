@@ -54,6 +54,21 @@ def striction_limit_note(slope):
             f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model")
 
 
+def closure_start_note(scene, steps):
+    """Why a closed scene's first step fails from the straight start, and the start it needs."""
+    if steps or not scene.closure.closed or scene.initial.shape != "reference":
+        return ""
+    if scene.closure.half_turns == 1 and scene.is_ribbon and scene.is_straight:
+        start = ("initial.shape = 'mobius' with initial.relax = true, mesh.eta_slope = 'tanh' "
+                 "and mesh.strain_penalty = 10, as in fem_ribbon/scenes/mobius_band.toml")
+    else:
+        start = ("initial.shape = 'helix' with initial.helix_strains near a closed circle "
+                 "[2 pi/L, 0, 0], as in tests/hard_cases/ring_rod_2_half_turns.toml")
+    return ("; the start (initial.shape = 'reference') is a straight strip that the closure "
+            "(closure.closed = true) holds end to end: Newton cannot bend it round from there; "
+            f"start from a closed shape: {start}")
+
+
 def snap_note(record):
     """What a failure says about a snap tried at the fold (PathActions.snap's record)."""
     if not record:
@@ -452,7 +467,9 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
                     + striction_limit_note(slope) + snap_note(snap_tried)
                     + ("; if the path meets a fold here (the load cannot grow further on this "
                        "branch), continuation.method = 'arclength' follows it round"
-                       if not striction and slope <= 2.0 * (1.0 - STRICTION_NEAR) else ""),
+                       if not striction and slope <= 2.0 * (1.0 - STRICTION_NEAR)
+                       and scene.ramps else "")
+                    + closure_start_note(scene, steps),
                     reason=snes_reason_name(reason), step=len(steps) + 1, t=t_new, residual=res)
                 err.steps = steps
                 raise err

@@ -53,3 +53,20 @@ def test_first_scene_in_si_and_mm_gives_the_same_answer_scaled():
         assert np.abs(np.array(rb["end_position"]) / 1000.0 - ra["end_position"]).max() / L < tol
         assert abs(rb["energy"] / 1000.0 / ra["energy"] - 1.0) < tol
         assert np.allclose(rb["end.force"], ra["end.force"], rtol=0, atol=tol * 3e-3)
+
+
+def test_closed_band_from_the_straight_start_says_which_start_it_needs():
+    """A paper Moebius band in mm (L = 200, W = 20, Y = 4000 N/mm^2, h = 0.1) with only the
+    closure keys: from the default straight start Newton cannot close it.  The failure names
+    the start to use, and does not suggest arclength continuation (there is no load to follow)."""
+    import pytest
+    from fem_ribbon.solver import SolveFailure
+    scene = scene_from_dict({
+        "ribbon": {"length": 200.0, "width": 20.0, "youngs_modulus": 4000.0, "thickness": 0.1},
+        "closure": {"closed": True, "half_turns": 1}, "mesh": {"elements": 8},
+        "output": {"xdmf": False, "picture": False, "observables": ["energy"]}})
+    with pytest.raises(SolveFailure) as err:
+        run(scene, None)
+    text = str(err.value)
+    assert "initial.shape = 'mobius'" in text and "mobius_band.toml" in text, text
+    assert "arclength" not in text, text
