@@ -109,7 +109,7 @@ def flat_spectrum(elements):
 
 def switch_attempt(live, steps=10):
     """Continuation.switch's first step off the n = 2 point along its mode, every corrector."""
-    from fem_ribbon.continuation import Continuation, ContinuationSettings, Special
+    from fem_ribbon.continuation import Continuation, ContinuationSettings
     fm, solver, problem, sampler, base, lobe, modes = live
     set_moment(fm, base, lobe)
     state = problem.state()
