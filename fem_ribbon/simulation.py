@@ -523,6 +523,9 @@ _PICTURE_ACROSS = 11  # grid points across the width for the surface energy dens
 # Above this max/min the surface density is coloured by its log10: towards the striction line
 # (|eta' W| -> 2 at a Möbius band's flat point) it grows by orders of magnitude
 _LOG_COLOURS = 100.0
+# decades the log scale spans below the peak: a density that is zero up to round-off somewhere
+# (a free end, a pin) would otherwise stretch the scale to 1e-10 and leave one colour elsewhere
+_LOG_DECADES = 5
 
 
 def _surface_density(fm, sampler, fields, S, eta, V_minus, V_plus):
@@ -593,9 +596,11 @@ def render_state(fm, sampler, fields, path, title, n=None, wait=True):
                            scalars_name="surface energy density [J/m^2]")
             scalars = _surface_density(fm, sampler, fields, S, eta, Vm + 0 * eta, Vp + 0 * eta)
             lo, hi = float(np.min(scalars)), float(np.max(scalars))
-            if lo > 0.0 and hi > _LOG_COLOURS * lo:  # a linear scale would show only the peak
-                scalars = np.log10(scalars)
-                options["scalars_name"] = "log10 of the surface energy density [J/m^2]"
+            if lo >= 0.0 and hi > _LOG_COLOURS * lo:  # a linear scale would show only the peak
+                floor = hi * 10.0 ** -_LOG_DECADES
+                scalars = np.log10(np.maximum(scalars, floor))
+                options["scalars_name"] = ("log10 of the surface energy density [J/m^2]"
+                                           + (f" (from {floor:.1e})" if lo < floor else ""))
     else:
         eta, Vm, Vp = np.zeros(n), -0.01 * L, 0.01 * L
     if fm.comm.rank == 0:
