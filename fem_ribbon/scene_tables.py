@@ -253,7 +253,8 @@ class Continuation:
                           "branches are followed along the critical mode", kind="list",
                           entries="integer")
     xdmf_points: tuple = param((), "indices of main-branch points written as "
-                               "`branch_point_<i>.xdmf` (every located special is written too)",
+                               "`branch_point_<i>.xdmf`, and `.png` with output.picture (every located "
+                               "special is written too)",
                                kind="list", entries="integer")
     metric: str = param("primal", "the arclength's ‖δu‖²: `primal`, the mean square change of "
                         "the dofs that set the shape (x, q, omega, eta, s); `dofs`, of every dof "

@@ -369,7 +369,8 @@ def follow_branches(fm, solver, sampler, fields, scene, out, actions=None):
     rows, specials = branch_rows(branches, parameter), special_rows(cont.specials, parameter)
     files = {}
     if out:
-        files = _write_branch_outputs(cont, branches, rows, specials, fm, fields, scene, out)
+        files = _write_branch_outputs(cont, branches, rows, specials, fm, sampler, fields,
+                                      scene, out)
     main = branches[0]
     steps = [LoadStep(pt.index, pt.t, parameter(pt.t)[1], pt.iterations, 0.0, 0,
                       dict(pt.observables, negative=pt.negative, near_zero=pt.near_zero,
@@ -426,8 +427,10 @@ def _branch_failure(branch, scene):
         + note, reason=f["reason"], step=f["point"], t=f["t"], residual=f["residual"])
 
 
-def _write_branch_outputs(cont, branches, rows, specials, fm, fields, scene, out):
-    """branch.csv/json, the diagram, and XDMF of the chosen points and of every special."""
+def _write_branch_outputs(cont, branches, rows, specials, fm, sampler, fields, scene,
+                          out):
+    """branch.csv/json, the diagram, and XDMF (output.xdmf) and PNG (output.picture) of the
+    chosen points and of every special."""
     from .results.branch import plot_diagram, write_branches
     files = {}
     r = scene.ramps[0]
@@ -438,22 +441,32 @@ def _write_branch_outputs(cont, branches, rows, specials, fm, fields, scene, out
             f"{r.parameter}[{int(np.argmax(np.abs(np.subtract(r.stop, r.start))))}]")
         files["diagram"] = plot_diagram(out / "bifurcation_diagram.png", rows, specials,
                                         scene.continuation.diagram, label)
-    if scene.output.xdmf:
-        chosen = [(f"branch_point_{i}", branches[0].points[i].t, branches[0].states[i])
-                  for i in scene.continuation.xdmf_points if i < len(branches[0].points)]
-        chosen += [(f"{sp.kind}_{n}", sp.t, sp.state) for n, sp in enumerate(cont.specials, 1)
-                   if sp.state is not None]
-        for name, t, state in chosen:
-            cont.p.set_parameter(t)
-            cont.p.set_state(state)
-            fields.update()
+    if not (scene.output.xdmf or scene.output.picture):
+        return files
+    chosen = [(f"branch_point_{i}", branches[0].points[i].t, branches[0].states[i])
+              for i in scene.continuation.xdmf_points if i < len(branches[0].points)]
+    chosen += [(f"{sp.kind}_{n}", sp.t, sp.state) for n, sp in enumerate(cont.specials, 1)
+               if sp.state is not None]
+    for name, t, state in chosen:
+        cont.p.set_parameter(t)
+        cont.p.set_state(state)
+        fields.update()
+        if scene.output.xdmf:
             path = str(out / f"{name}.xdmf")
             w = XDMFWriter(path, fields)
             w.write(float(t))
             w.close()
             files[name] = path
+        if scene.output.picture:  # queued: write_outputs collects it (finish_pictures)
+            value = ramp_parameter(fm, t)[0]
+            title = f"{scene.model}: {name}, {r.parameter} = {value:.6g}"
+            try:
+                render_state(fm, sampler, fields, out / f"{name}.png", title,
+                             wait=False)
+                files[f"{name}_picture"] = str(out / f"{name}.png")
+            except (RuntimeError, ValueError) as err:  # a picture never costs the results
+                log.warning(f"fem_ribbon: no picture {name}: {err}")
     return files
-
 
 
 def _user_values(fm, values):

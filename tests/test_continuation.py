@@ -69,7 +69,7 @@ def test_euler_buckling_loads_and_branches(tmp_path):
     assert (tmp_path / "bifurcation_diagram.png").stat().st_size > 10000
 
 
-def turned_arch(n=16, max_points=24):
+def turned_arch(n=16, max_points=24, output=None, xdmf_points=()):
     """A clamped–clamped strip (rod, stiff sideways and in twist), shortened by Δ = 0.1 L into
     an arch, its end clamp turned about e_y: the arch snaps at a fold of the end angle."""
     return _scene({
@@ -83,7 +83,8 @@ def turned_arch(n=16, max_points=24):
                            "stop": [-0.1, 0, 0]}]},
         "mesh": {"elements": n, "degree": 3},
         "continuation": {"method": "arclength", "ds": 0.05, "ds_max": 0.4,
-                         "max_points": max_points}})
+                         "max_points": max_points, "xdmf_points": list(xdmf_points)},
+        "output": output or {}})
 
 
 
@@ -103,6 +104,19 @@ def test_fold_of_a_turned_arch_against_a_bvp():
     obs = sim.summary["observables"]
     t = np.array([o["t"] for o in obs])
     assert t.max() <= fold["t"] + 1e-12 and t[-1] < t.max() - 0.05  # went round it
+
+
+def test_pictures_of_chosen_points_and_folds(tmp_path):
+    """With output.picture (and no XDMF), the chosen branch points and the located fold are
+    rendered as PNGs named like their XDMF would be, and listed among the files."""
+    sim = run(turned_arch(max_points=12, output={"picture": True}, xdmf_points=(0, 3)), tmp_path)
+    files = sim.summary["files"]
+    names = ["branch_point_0", "branch_point_3", "fold_1"]
+    assert [n for n in files if n.endswith("_picture")] == [f"{n}_picture" for n in names], files
+    assert "picture_errors" not in sim.summary, sim.summary.get("picture_errors")
+    assert not any((tmp_path / f"{n}.xdmf").exists() for n in names)
+    if MPI.COMM_WORLD.rank == 0:
+        assert all((tmp_path / f"{n}.png").stat().st_size > 10000 for n in names)
 
 
 def test_stepsize_grows_cuts_and_stops():
