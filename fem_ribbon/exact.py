@@ -1,11 +1,13 @@
-"""Closed-form solutions used as independent truth: the planar elastica and uniform helices."""
+"""Closed-form solutions used as independent truth: the planar elastica, uniform helices and
+the out-of-plane buckling threshold of a naturally curved ring."""
 import numpy as np
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk, elliprd, elliprf
 
 from . import kinematics as kin
 
-__all__ = ["elastica_cantilever", "elastica_pinned", "helix_frame", "ribbon_helix_wrench", "rod_helix_wrench"]
+__all__ = ["elastica_cantilever", "elastica_pinned", "helix_frame", "ribbon_helix_wrench", "rod_helix_wrench",
+           "rod_ring_threshold", "ribbon_ring_threshold"]
 
 
 def elastica_pinned(alpha):
@@ -115,3 +117,31 @@ def rod_helix_wrench(omega1, omega3, B1, C):
     omega = (omega1, 0.0, omega3)
     M = (B1 * omega1, 0.0, C * omega3)
     return {"omega": omega, "M": M, "force": _helix_force(omega, M)}
+
+
+def rod_ring_threshold(B1, B2, C, n=2):
+    """rho_c = kappa_r L / 2π where a closed, naturally curved rod ring's circle loses
+    stability to the out-of-plane mode n (n >= 2 lobes), natural curvature about d1 (B1).
+
+    The circle's moment is m = B1 (κ0 − κr) d1, κ0 = 2π/L; the second variation of
+    ½ ∫ B·(ω − ω^r)² over rotations (φ2, φ3) = (a cos, b sin)(n κ0 S) is singular when
+    μ = −m/κ0 solves μ² + (B2 + C) μ = B2 C (n² − 1): μ > 0, rho_c = 1 + μ/B1, which tends to
+    1 + (C/B1)(n² − 1) as B2 → ∞ (the ribbon's ω2 = 0).
+    """
+    s, p = B2 + C, B2 * C * (n * n - 1)
+    mu = 2.0 * p / (s + np.sqrt(s * s + 4.0 * p))  # the positive root, without cancellation
+    return 1.0 + mu / B1
+
+
+def ribbon_ring_threshold(nu, width_over_length=0.0, n=2):
+    """rho_c = kappa_r L / 2π of the cylindrical ribbon ring (K_r = −κr d3⊗d3, eq:MomentQEx)
+    for the mode n: Wunderlich's, or Sadowsky's for width_over_length = 0.
+
+    About the circle (ω1 = κ0, η = 0) eq:Energy7 is, to second order, the rod energy with
+    B1 = D W, B2 = ∞ and the twisting stiffness C = 2 D W (1 − ν κr/κ0) + D W³ (n κ0)²/12 for
+    the mode n (Q_r gives −2 ν κr ω3²/ω1; Wunderlich's (η' W)²/12 a twist-gradient term), so
+    rho_c = 1 + (C/B1)(n² − 1) with C depending on rho itself: solved for rho.
+    """
+    n2 = n * n - 1
+    k_w2 = (2.0 * np.pi * width_over_length) ** 2
+    return (1.0 + n2 * (2.0 + (n * n) * k_w2 / 12.0)) / (1.0 + 2.0 * nu * n2)

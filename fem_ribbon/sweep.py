@@ -400,11 +400,31 @@ def _flat(obs):
 
 
 _STEP_KEYS = ("step", "t", "newton_iterations", "residual", "retries")
+SPECIAL_KINDS = ("fold", "bifurcation")
+
+
+def _specials(summary):
+    """A continuation case's located folds and bifurcations on its main branch (branch 1) as
+    columns: `bifurcations`, `folds` (how many), `bifurcation_1`, `fold_1`, ... the ramped
+    parameter there (branch.json's `parameter`; NaN for one bracketed but not located)."""
+    record = summary.get("continuation")
+    if not record:
+        return {}
+    main = [sp for sp in record.get("specials", []) if sp.get("branch") == 1]
+    out = {}
+    for kind in SPECIAL_KINDS:
+        found = [sp for sp in main if sp.get("kind") == kind]
+        out[f"{kind}s"] = len(found)
+        for i, sp in enumerate(found, 1):
+            value = sp.get("parameter") if sp.get("located") else None
+            out[f"{kind}_{i}"] = math.nan if value is None else value
+    return out
 
 
 def collect(out, axes, cases):
     """One row per case from its directory: parameters, status, energy, the last step's
-    observables, Newton iterations and wall time; failed cases with their reason."""
+    observables, Newton iterations and wall time, a continuation's located specials
+    (_specials); failed cases with their reason."""
     rows = []
     for c in cases:
         d = Path(out) / case_name(c.index)
@@ -424,6 +444,7 @@ def collect(out, axes, cases):
             last = (s.get("observables") or [{}])[-1]
             row.update({k: v for k, v in _flat(last).items()
                         if k not in _STEP_KEYS and k not in row})
+            row.update(_specials(s))
             row["wall_time_s"] = s.get("wall_time_s", {}).get("total")
             if record.exists():  # which rank solved it, and from what start
                 r = json.loads(record.read_text())
