@@ -48,3 +48,23 @@ def test_rod_with_natural_strains_is_stress_free():
     assert np.max(np.abs(v["M"])) < 1e-9 and np.max(np.abs(v["R"])) < 1e-9
     assert np.allclose(v["omega"], [3.0, 0.0, 0.4], atol=1e-8)
     assert abs(sim.summary["energy"]) < 1e-14
+
+
+@pytest.mark.parametrize("nu", [0.0, 0.5])
+def test_cylindrical_ring_buckles_at_the_closed_form(nu):
+    """The closed cylindrical ribbon (demos/cylindrical_ring) in Sadowsky's model: the circle's
+    first located bifurcation in rho = kappa_r L / 2 pi is 7 / (1 + 6 nu) (exact.
+    ribbon_ring_threshold), a double eigenvalue (the saddle's two orientations)."""
+    from conftest import ROOT
+    from fem_ribbon.exact import ribbon_ring_threshold
+    from fem_ribbon.scene import load_scene
+    rho_c = ribbon_ring_threshold(nu)
+    t_c = (rho_c - 1.0) / 7.0  # the scene's ramp: rho = 1 + 7 t
+    scene = load_scene(ROOT / "demos" / "cylindrical_ring" / "cylindrical_ring.toml", [
+        "model=sadowsky", f"ribbon.poisson_ratio={nu}", "mesh.elements=16",
+        "output.xdmf=false", f"continuation.ds={0.55 * t_c!r}",
+        f"continuation.ds_max={0.55 * t_c!r}", f"continuation.t_max={1.05 * t_c!r}"])
+    sim = run(scene, None)
+    sp = [s for s in sim.summary["continuation"]["specials"] if s["kind"] == "bifurcation"]
+    assert len(sp) == 1 and (sp[0]["negative_before"], sp[0]["negative_after"]) == (0, 2)
+    assert abs((1.0 + 7.0 * sp[0]["t"]) / rho_c - 1.0) < 1e-3  # 16 P2 elements

@@ -93,6 +93,29 @@ def test_serial_sweep_table(serial):
     assert json.loads((out / "sweep.json").read_text())["cases_solved"] == 4
 
 
+def test_a_continuation_sweep_records_its_bifurcations(serial, tmp_path):
+    """The cylindrical ring's rod (demos/cylindrical_ring) for two twisting stiffnesses: each
+    row carries the main branch's located bifurcations, the closed-form thresholds of the
+    ring's modes n = 2, 3, ... (the branch's last point passes rho = 8, and for C = B1 the
+    mode n = 3 at rho = 9); a load-path sweep's rows have no such columns."""
+    from fem_ribbon.exact import rod_ring_threshold
+    ring = ROOT / "demos" / "cylindrical_ring" / "cylindrical_ring_rod.toml"
+    rows = run_sweep(ring, ["rod.twisting_stiffness=0.05,0.1"], tmp_path / "ring",
+                     BASE + ["continuation.ds_max=0.3"])
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    L = load_scene(ring).ribbon.length
+    B1, B2 = load_scene(ring).rod.bending_stiffness
+    for r, count in zip(rows, (2, 1)):
+        assert r["bifurcations"] == count and r["folds"] == 0
+        for k in range(1, count + 1):
+            rho_c = rod_ring_threshold(B1, B2, r["rod.twisting_stiffness"], n=k + 1)
+            rho_h = r[f"bifurcation_{k}"] * L / (2.0 * np.pi)  # the ramped omega1^r there
+            assert abs(rho_h / rho_c - 1.0) < 1e-3, (k, rho_h, rho_c)  # 16 P2: ~1e-4
+    header = (tmp_path / "ring" / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert {"bifurcations", "folds", "bifurcation_1"} <= set(header)
+    assert not any(k.startswith(("bifurcation", "fold")) for k in serial[1][0])
+
+
 @pytest.mark.mpi
 def test_two_ranks_give_the_serial_table(serial, tmp_path):
     mpirun = shutil.which("mpirun")

@@ -102,9 +102,9 @@ from fem_ribbon.simulation import run
 logs.configure()  # the run's lines on the console: the library prints nothing itself
 here = Path(__file__).resolve().parent
 out = Path(os.environ.get("FEM_RIBBON_DEMO_OUT", "out")) / "cylindrical_ring"
-quick = os.environ.get("FEM_RIBBON_DEMO_QUICK") == "1"  # the test suite: one coarse mesh
+quick = os.environ.get("FEM_RIBBON_DEMO_QUICK") == "1"  # the test suite: one coarse mesh, two nu
 rank0 = MPI.COMM_WORLD.rank == 0
-NUS = (0.0, 0.3, 0.5)
+NUS = (0.0, 0.5) if quick else (0.0, 0.3, 0.5)
 MESHES = (16,) if quick else (32, 64)
 RHO_SPAN = 7.0  # both scenes ramp rho = kappa_r L / 2 pi = 1 + 7 t, t the load fraction
 extra = sys.argv[1:]
@@ -113,7 +113,7 @@ extra = sys.argv[1:]
 def scene_of(name, nu, elements, *more):
     """A scene of this folder at Poisson ratio nu on `elements` P2 elements."""
     return load_scene(here / name, [f"ribbon.poisson_ratio={nu}", f"mesh.elements={elements}",
-                                    "output.xdmf=false", "continuation.ds_max=0.3", *more,
+                                    "output.xdmf=false", *more,
                                     *extra])
 
 
@@ -124,16 +124,21 @@ def threshold(sim):
     return 1.0 + RHO_SPAN * sp["t"], sp
 
 
-def t_beyond(rho):
-    """The load fraction a little past rho: the branch stops there."""
-    return (1.05 * rho - 1.0) / RHO_SPAN
+def up_to(rho):
+    """Overrides that follow the circle in two steps of t to just past rho (a predicted
+    threshold) and stop: the second point lies before the next mode's threshold, so one
+    eigenvalue pair crosses in between (each point costs eigenvalue solves, no Newton: the
+    circle is exact)."""
+    t = (rho - 1.0) / RHO_SPAN
+    return [f"continuation.ds={0.55 * t!r}", f"continuation.ds_max={0.55 * t!r}",
+            f"continuation.t_max={1.05 * t!r}"]
 # -
 
 # ## The thresholds: ribbon against rod, for three Poisson ratios
 #
 # Each run follows the circle from $\rho = 1$ to a little beyond the predicted threshold
-# (`continuation.t_max`), counting the negative eigenvalues of the constrained Hessian at every
-# point; the count jumps from 0 to 2 (the saddle's two orientations) and the continuation
+# (`continuation.t_max`, in two steps: `up_to`), counting the negative eigenvalues of the
+# constrained Hessian at every point; the count jumps from 0 to 2 (the saddle's two orientations) and the continuation
 # locates the zero of the eigenvalue that crosses.  Runs on one mesh reuse one set of compiled
 # forms (`run(..., reuse=...)`: $\nu$ and the natural curvature are Constants).
 
@@ -148,8 +153,7 @@ for elements in MESHES:
         sim = None
         for nu in NUS:
             rho_c = ribbon_ring_threshold(nu, W_over_L) if model == "ribbon" else rho_rod
-            sim = run(scene_of(name, nu, elements, f"continuation.t_max={t_beyond(rho_c)!r}"),
-                      None, reuse=sim)
+            sim = run(scene_of(name, nu, elements, *up_to(rho_c)), None, reuse=sim)
             rho_h, sp = threshold(sim)
             results[model, nu, elements] = rho_h
             assert (sp["negative_before"], sp["negative_after"]) == (0, 2), sp
@@ -169,7 +173,7 @@ for (model, nu, elements), rho_h in results.items():
 fine = MESHES[-1]
 ribbon = [results["ribbon", nu, fine] for nu in NUS]
 rod = [results["rod", nu, fine] for nu in NUS]
-assert ribbon[0] > ribbon[1] > ribbon[2] and ribbon[2] < 0.3 * ribbon[0]  # 7.10, 2.54, 1.77
+assert all(np.diff(ribbon) < 0) and ribbon[-1] < 0.3 * ribbon[0]  # 7.10, 2.54, 1.77
 assert np.ptp(rod) < 1e-9 * rod[0]  # the rod's threshold does not depend on ν
 assert abs(ribbon[0] / rod[0] - 1.0) < 0.02  # at ν = 0 the ribbon is the rod (to W², 1/B2)
 if len(MESHES) > 1 and rank0:
@@ -186,9 +190,10 @@ if len(MESHES) > 1 and rank0:
 
 # +
 if not quick:
+    sim = None
     for nu in NUS:
         sim = run(scene_of("cylindrical_ring.toml", nu, MESHES[-1], "model=sadowsky",
-                           f"continuation.t_max={t_beyond(ribbon_ring_threshold(nu))!r}"), None)
+                           *up_to(ribbon_ring_threshold(nu))), None, reuse=sim)
         rho_h, _ = threshold(sim)
         if rank0:
             print(f"Sadowsky, nu = {nu}: rho_c = {rho_h:.8f} (7/(1 + 6 nu) = "
@@ -200,18 +205,20 @@ if not quick:
 #
 # At $\nu = 0.5$ the continuation switches branch at the first bifurcation (`follow = [1]`)
 # and follows the saddle-shaped ring a little way.  Its points lie at $\rho$ above the
-# threshold (a supercritical pitchfork) and are stable: no negative eigenvalue, one zero
-# eigenvalue aside (the buckled ring can slide along itself; the circle could not, its sliding
-# being a rigid rotation that the clamp forbids).  The distance between the clamped point and
+# threshold (a supercritical pitchfork) and are stable: no negative eigenvalue.  Of the pair
+# that vanished at the bifurcation, one grows along the branch (the saddle's amplitude) and one
+# stays near zero: the buckled ring can slide along itself, a symmetry of the continuum that the
+# mesh breaks only slightly (on the circle that sliding is a rigid rotation, which the clamp
+# forbids).  The distance between the clamped point and
 # the antipode (`midspan_deflection`, $L/\pi$ on the circle) measures the buckling; the files
 # are `branch.csv`, `branch.json` and `bifurcation_diagram.png`.
 
 # +
 nu = 0.5
 rho_c = ribbon_ring_threshold(nu, W_over_L)
-sim = run(scene_of("cylindrical_ring.toml", nu, MESHES[0], "continuation.follow=[1]",
-                   f"continuation.t_max={(1.3 * rho_c - 1) / RHO_SPAN!r}",
-                   "continuation.max_points=6" if quick else "continuation.max_points=12",
+sim = run(scene_of("cylindrical_ring.toml", nu, MESHES[0], *up_to(rho_c),
+                   "continuation.follow=[1]", "continuation.ds=0.05", "continuation.ds_max=0.2",
+                   "continuation.max_points=5" if quick else "continuation.max_points=12",
                    "continuation.diagram='midspan_deflection'"), out)
 if rank0:
     points = json.loads((out / "branch.json").read_text())["points"]
@@ -241,7 +248,8 @@ if rank0:
 for name in ("cylindrical_ring.toml",) if quick else ("cylindrical_ring.toml",
                                                        "cylindrical_ring_rod.toml"):
     sim = run(scene_of(name, 0.5, MESHES[0], "continuation.direction=-1",
-                       f"continuation.t_min={-2.0 / RHO_SPAN!r}"), None)
+                       f"continuation.t_min={-2.0 / RHO_SPAN!r}", "continuation.ds=0.15",
+                       "continuation.ds_max=0.15"), None)
     steps = sim.summary["observables"]
     rhos = [1 + RHO_SPAN * s["t"] for s in steps]
     if rank0:
