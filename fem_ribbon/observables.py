@@ -149,7 +149,10 @@ def observe(sampler, names, scene, solver=None):
             chord = ends["x"][1] - ends["x"][0]
             rel = mid - ends["x"][0]
             n = np.linalg.norm(chord)
-            perp = rel - (np.dot(rel, chord) / n**2) * chord if n > 0 else rel
+            # a closed centre-line's chord is round-off in a random direction: its midspan
+            # deflection is the distance from x(0) to x(L/2) (a ring's diameter)
+            closed = scene.closure.closed or n == 0.0
+            perp = rel if closed else rel - (np.dot(rel, chord) / n**2) * chord
             out["midspan_deflection"] = float(np.linalg.norm(perp))
         elif name == "elastica":
             out.update(_elastica(sampler, ends, L))

@@ -14,8 +14,9 @@
 # $\rho = \kappa_r L/2\pi$ with the stability of every point.  It locates where the circle
 # buckles out of plane, for several Poisson ratios $\nu$, with the ribbon model (Wunderlich)
 # and with a rod of the equivalent stiffnesses, checks both against closed forms, and follows
-# the buckled branch a little way.  It is the point of Audoly & Seffen's "the ribbon model makes
-# a difference": the ribbon's threshold depends strongly on $\nu$, the rod's does not.
+# the buckled branch a little way.  This buckling is the subject of the study the paper cites
+# (SeffenAudoly-2014, "the ribbon model makes a difference"); here the difference is that the
+# ribbon's threshold depends strongly on $\nu$ and the rod's does not.
 #
 # ## The problem
 #
@@ -82,8 +83,9 @@
 # so $\rho_c^{\text{rod}} \approx 7$ whatever $\nu$: the rod has no Poisson ratio, and at
 # $\nu = 0$ rod and ribbon agree.  Giving the rod St Venant's $C = 2(1-\nu) D W$ instead (the
 # ribbon's own at rest) moves its threshold to $1 + 6(1-\nu)$: 7, 5.2, 4 for $\nu$ = 0, 0.3,
-# 0.5, still far from the ribbon's 7.10, 2.54, 1.77.  No constant $C$ makes a rod behave
-# like the ribbon: the ribbon's twisting stiffness moves with the load.
+# 0.5, still far from the ribbon's 7.10, 2.54, 1.77.  A rod would match the ribbon's threshold
+# only with $C = 2 D W (1 - \nu\rho_c)$, which depends on the answer: the ribbon's twisting
+# stiffness moves with the load, through $\nu$.
 
 # +
 import json
@@ -210,7 +212,8 @@ if not quick:
 # stays near zero: the buckled ring can slide along itself, a symmetry of the continuum that the
 # mesh breaks only slightly (on the circle that sliding is a rigid rotation, which the clamp
 # forbids).  The distance between the clamped point and
-# the antipode (`midspan_deflection`, $L/\pi$ on the circle) measures the buckling; the files
+# the antipode (`midspan_deflection`, $d = L/\pi$ on the circle) measures the buckling: it
+# falls in proportion to $\rho - \rho_c$, as the square of a pitchfork's amplitude; the files
 # are `branch.csv`, `branch.json` and `bifurcation_diagram.png`.
 
 # +
@@ -223,8 +226,12 @@ sim = run(scene_of("cylindrical_ring.toml", nu, MESHES[0], *up_to(rho_c),
 if rank0:
     points = json.loads((out / "branch.json").read_text())["points"]
     buckled = [p for p in points if p["branch"] == 2]
-    diameter = scene_of("cylindrical_ring.toml", nu, 4).ribbon.length / np.pi
-    print(f"{'rho':>10} {'energy 2E/DW':>13} {'|x(L/2) - x(0)| - L/pi':>24} {'negative':>8} "
+    circle = [p for p in points if p["branch"] == 1]
+    diameter = circle[0]["midspan_deflection"]  # L/pi, to the mesh's interpolation of x
+    L = scene_of("cylindrical_ring.toml", nu, 4).ribbon.length
+    assert abs(diameter * np.pi / L - 1.0) < 1e-4
+    assert all(abs(p["midspan_deflection"] / diameter - 1.0) < 1e-10 for p in circle)
+    print(f"{'rho':>10} {'energy 2E/DW':>13} {'|x(L/2) - x(0)| - d':>24} {'negative':>8} "
           f"{'lowest eigenvalues':>24}")
     for p in buckled:
         low = " ".join(f"{v:10.2e}" for v in p["lowest_eigenvalues"][:2])
@@ -234,6 +241,12 @@ if rank0:
     assert all(p["t"] > threshold(sim)[1]["t"] for p in buckled[1:])  # supercritical
     assert all(p["negative"] == 0 for p in buckled)  # stable
     assert abs(buckled[-1]["midspan_deflection"] - diameter) > 1e-3 * diameter
+    # a pitchfork's amplitude² grows like rho − rho_c, and so does this second-order measure
+    rho_h = threshold(sim)[0]
+    slope = [(diameter - p["midspan_deflection"]) / (RHO_SPAN * p["t"] + 1 - rho_h)
+             for p in buckled[:4]]
+    print("(d − |x(L/2) − x(0)|) / (rho − rho_c):", " ".join(f"{v:.4f}" for v in slope))
+    assert min(slope) > 0 and max(slope) < 1.15 * min(slope)
     print("files:", ", ".join(sorted(sim.files)))
 # -
 
