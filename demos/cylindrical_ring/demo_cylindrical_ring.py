@@ -136,18 +136,23 @@ def up_to(rho):
             f"continuation.t_max={1.05 * t!r}"]
 # -
 
-# ## The thresholds: ribbon against rod, for three Poisson ratios
+# ## The thresholds: ribbon against rod, for several Poisson ratios
 #
 # Each run follows the circle from $\rho = 1$ to a little beyond the predicted threshold
 # (`continuation.t_max`, in two steps: `up_to`), counting the negative eigenvalues of the
-# constrained Hessian at every point; the count jumps from 0 to 2 (the saddle's two orientations) and the continuation
-# locates the zero of the eigenvalue that crosses.  Runs on one mesh reuse one set of compiled
-# forms (`run(..., reuse=...)`: $\nu$ and the natural curvature are Constants).
+# constrained Hessian at every point; the count jumps from 0 to 2 (the saddle's two
+# orientations) and the continuation locates the zero of the eigenvalue that crosses.  Runs on
+# one mesh reuse one set of compiled forms (`run(..., reuse=...)`: $\nu$ and the natural
+# curvature are Constants).  The quick mode of the test suite takes $\nu$ = 0 and 0.5 on 16
+# elements; the full run $\nu$ = 0, 0.3, 0.5 on 32 and 64 elements, and the relative change
+# between the two meshes.
 
 # +
-W_over_L = 0.05
-D, W = 1.0, 0.05
-B1, B2, C = D * W, 1e4 * D * W, 2 * D * W  # cylindrical_ring_rod.toml
+r = scene_of("cylindrical_ring.toml", 0.0, 4).ribbon
+W_over_L = r.width / r.length
+rod_scene = scene_of("cylindrical_ring_rod.toml", 0.0, 4).rod
+(B1, B2), C = rod_scene.bending_stiffness, rod_scene.twisting_stiffness
+assert np.isclose(B1, r.bending_modulus * r.width) and np.isclose(C, 2 * B1)  # as stated
 rho_rod = rod_ring_threshold(B1, B2, C)
 results = {}
 for elements in MESHES:
