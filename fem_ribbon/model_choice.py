@@ -120,7 +120,8 @@ def planar(s):
         return "the start is not the flat reference with eta = 0"
     if i.perturbation != 0.0 and not _along_y(i.perturbation_axis):
         return "the start is perturbed about an axis other than e_y"
-    if s.mesh.eta_slope != "direct":
+    resolved = s.resolved_defaults.keys if s.resolved_defaults is not None else ()
+    if s.mesh.eta_slope != "direct" and "mesh.eta_slope" not in resolved:
         return f"mesh.eta_slope = {s.mesh.eta_slope!r} is a Wunderlich slope strategy"
     if s.output.stability or s.continuation.method == "arclength":
         return ("the run computes stability, and out of the plane the rod's B2 and C only stand "
@@ -152,7 +153,8 @@ def wunderlich_reasons(s, given):
         if isinstance(eta, (int, float)) and not isinstance(eta, bool):
             reasons.append(f"{name}.eta = {eta!r} is prescribed: a boundary condition of "
                            "Wunderlich's eta' term (Sadowsky's eta is algebraic)")
-    if s.mesh.eta_slope != "direct":
+    resolved = s.resolved_defaults.keys if s.resolved_defaults is not None else ()
+    if s.mesh.eta_slope != "direct" and "mesh.eta_slope" not in resolved:
         reasons.append(f"mesh.eta_slope = {s.mesh.eta_slope!r} is a Wunderlich slope strategy")
     if s.closure.closed and s.closure.half_turns % 2 == 1:
         reasons.append("a Möbius band (odd closure.half_turns): Sadowsky's band has a flat "

@@ -30,6 +30,7 @@ class RelaxationResult:
     energy_end: float
     message: str
     stopped: str = ""  # why the descent ended before its final solve (steps, viscosity, time)
+    energy_first: float = None  # E after the first converged proximal step (None: none converged)
 
 
 # Newton iterations allowed to an early final solve (relax's `done`): one that needs more is
@@ -56,6 +57,7 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
     fm = formulation
     nu_c = fm.c["relaxation.viscosity"]
     nu, steps, failed, stopped = nu_start, 0, 0, f"the cap of {max_steps} steps"
+    e_first = None
     next_try, gap = 0, 1
     e0 = energy()
     nu_c.value = 0.0
@@ -78,6 +80,8 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
                     stopped = f"nu = {nu:.3g}, above {nu_max:.3g}: the proximal steps kept failing"
                     break
                 continue
+            if e_first is None:
+                e_first = energy()
             if its <= 5:
                 nu *= 0.5
             if done is not None and steps >= next_try and done():
@@ -100,13 +104,32 @@ def relax(formulation, solver, energy, nu_start=1.0e4, nu_stop=1.0e-3, max_steps
         if not ok:
             fm.u.x.array[:] = saved
         msg = (f"relaxed in {steps} steps ({failed} retried), E {e0:.10g} -> {energy():.10g}"
+               + _rise_note(e0, e_first, energy())
                if ok else f"relaxation stopped after {steps} steps: the final solve at nu = 0 "
                f"did not converge (SNES reason {reason}, residual {res:.3e}); the descent ended "
                f"at {stopped}")
     finally:
         nu_c.value = 0.0
     log.info("fem_ribbon: " + msg)
-    return RelaxationResult(bool(ok), steps, failed, e0, energy(), msg, stopped)
+    return RelaxationResult(bool(ok), steps, failed, e0, energy(), msg, stopped, e_first)
+
+
+# a rise of E by more than this (relative) is no round-off of a descent
+RISE = 1e-12
+
+
+def _rise_note(e0, e_first, e_end):
+    """Why a relaxation can end above its start: a proximal step from a state that meets every
+    constraint cannot raise E (that state competes in its minimisation), so a rise says the
+    start did not meet them (a closure, a support, developability) and the first converged
+    solve, which meets them, paid for it."""
+    if not e_end > e0 + RISE * abs(e0):
+        return ""
+    first = "" if e_first is None else f"; E = {e_first:.10g} after the first converged step"
+    if e_first is not None and e_end <= e_first + RISE * abs(e_first):
+        first += ", descending from there"
+    return (" (E rose: the start does not meet the constraints, and the first converged "
+            f"solve, which meets them, raised E{first})")
 
 
 def proximal_curvature(formulation, mode):

@@ -35,6 +35,7 @@ def scene_from_dict(given, source="<dict>"):
         # the simplest model valid for the scene, with its reason (fem_ribbon.model_choice)
         from .model_choice import resolve_auto
         return resolve_auto(given, lambda d: scene_from_dict(d, source))
+    given = _read_resolved_defaults(given)
     known = ["model", *TABLES]
     for key in given:
         if key not in known:
@@ -47,7 +48,31 @@ def scene_from_dict(given, source="<dict>"):
     scene = Scene(model=model, source=source,
                   **{name: TABLES[name][0](**v) for name, v in values.items()})
     end_given = given.get("end", {})
-    return scene_rules.apply(scene, list(end_given))
+    dotted = {f"{t}.{k}" for t in TABLES if isinstance(given.get(t), dict) for k in given[t]}
+    return scene_rules.apply(scene, list(end_given), dotted)
+
+
+def _read_resolved_defaults(given):
+    """`given` without a resolved scene's `resolved_defaults` record and without the keys it
+    names that still hold their dependent default (scene_rules.BAND_DEFAULTS): the rule
+    resolves those again, with the record, so a resolved scene validates to itself; a key
+    changed since is the user's own."""
+    if "resolved_defaults" not in given:
+        return given
+    given = copy.deepcopy(given)
+    record = given.pop("resolved_defaults")
+    keys = record.get("keys") if isinstance(record, dict) else None
+    if (not isinstance(keys, list) or not set(record) <= {"keys", "reason"}
+            or not all(k in scene_rules.BAND_DEFAULTS for k in keys)):
+        fail("resolved_defaults", "is the record a resolved scene writes: a table of keys "
+             f"(of {', '.join(scene_rules.BAND_DEFAULTS)}) and reason; leave it out, got "
+             f"{record!r}")
+    for key in keys:
+        table, name = key.split(".")
+        section = given.get(table)
+        if isinstance(section, dict) and section.get(name) == scene_rules.BAND_DEFAULTS[key]:
+            del section[name]
+    return given
 
 
 def parse_override(text):

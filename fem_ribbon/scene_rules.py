@@ -10,9 +10,9 @@ from dataclasses import replace
 import numpy as np
 
 from .schema import ROOM, fail, number, ramp_value, scale, specs_of
-from .scene_tables import NO_ETA_MODELS, RAMPABLE, Closure, End, Ramp
+from .scene_tables import NO_ETA_MODELS, RAMPABLE, Closure, End, Ramp, ResolvedDefaults
 
-__all__ = ["apply", "held_taut", "CLOSED_END"]
+__all__ = ["apply", "held_taut", "CLOSED_END", "BAND_DEFAULTS", "is_closed_band"]
 
 # A ribbon.bending_modulus given beside youngs_modulus and thickness must agree with the D they
 # give to this relative tolerance (a resolved scene written with 12 or more digits does)
@@ -229,6 +229,58 @@ def _check_closure(s, end_given):
     if "linking" in s.output.observables:
         return s
     return replace(s, output=replace(s.output, observables=s.output.observables + ("linking",)))
+
+
+# The dependent defaults of a closed band with one half-turn (_band_defaults), as in
+# fem_ribbon/scenes/mobius_band.toml: the Ritz start of Sadowsky's band, relaxed, the descent
+# kept inside the edges by the tanh slope (Wunderlich only) and its frame rotation charged by
+# the strain penalty.  Measured without the last two, the relaxation fails in any units.
+BAND_DEFAULTS = {"initial.shape": "mobius", "initial.relax": True, "mesh.eta_slope": "tanh",
+                 "mesh.strain_penalty": 10.0}
+_WHY = {"initial.shape": "the default straight start, which the closure holds end to end, "
+                         "is no band Newton can bend round: the Ritz approximation of Sadowsky's "
+                         "band is",
+        "initial.relax": "that start is no equilibrium: it is relaxed by viscous descent",
+        "mesh.eta_slope": "the descent crosses states where the striction line would reach an "
+                          "edge: the tanh slope keeps it inside",
+        "mesh.strain_penalty": "the descent turns the frame inside elements, which the DG "
+                               "strains do not see: the penalty charges it"}
+
+
+def is_closed_band(s):
+    """Whether `s` is a closed, naturally flat rectangular ribbon with one half-turn: the band
+    a straight start cannot reach, and the one band with a start of its own (initial.shape =
+    'mobius').  Other closed ribbons get no dependent default: even half-turns and rods close
+    from a helical start (tests/hard_cases/ring_*), and no start exists yet for 3 or more."""
+    c = s.closure
+    return (c.closed and c.half_turns == 1 and s.is_rectangular
+            and not any(s.ribbon.natural_curvature))
+
+
+def _band_defaults(s, given):
+    """The start keys of a closed band (is_closed_band) that the user did not set (`given`:
+    the dotted keys of the scene file): BAND_DEFAULTS, the shape when unset and the others
+    when the start is the Ritz band, the slope for Wunderlich only; recorded with the reason
+    as s.resolved_defaults.  A key the user set is never changed."""
+    if not is_closed_band(s):
+        return s
+    keys = [k for k in BAND_DEFAULTS if k not in given]
+    if "initial.shape" not in keys and s.initial.shape != "mobius":
+        return s  # the user's own start: its keys are the user's too
+    if s.model != "wunderlich":
+        keys = [k for k in keys if k != "mesh.eta_slope"]  # tanh is Wunderlich's slope
+    if not keys:
+        return s
+    tables = {}
+    for key in keys:
+        table, name = key.split(".")
+        tables.setdefault(table, {})[name] = BAND_DEFAULTS[key]
+    s = replace(s, **{t: replace(getattr(s, t), **v) for t, v in tables.items()})
+    values = ", ".join(f"{k} = {BAND_DEFAULTS[k]!r}".replace("True", "true") for k in keys)
+    reason = (f"a closed band with one half-turn (closure.closed, closure.half_turns = 1) on a "
+              f"naturally flat rectangular ribbon: {values} (unset in the scene; as in "
+              "fem_ribbon/scenes/mobius_band.toml): " + "; ".join(_WHY[k] for k in keys))
+    return replace(s, resolved_defaults=ResolvedDefaults(tuple(keys), reason))
 
 
 def _check_supports(s):
@@ -544,11 +596,14 @@ def _check_curvature_ramp(s):
     return s
 
 
-def apply(s, end_given=()):
-    """Every rule in order; `end_given` is the keys of the scene file's [end] table."""
+def apply(s, end_given=(), given=None):
+    """Every rule in order; `end_given` is the keys of the scene file's [end] table, `given`
+    the dotted keys the scene file sets (None: every key, so no dependent default)."""
     s = _check_ends(s)
     s = _check_ribbon(s)
     s = _check_closure(s, end_given)
+    if given is not None:
+        s = _band_defaults(s, set(given))
     for rule in (_check_supports, _check_ramps, _check_scales, _check_mesh, _check_initial,
                  _check_output, _check_continuation, _check_curvature_ramp, _check_reach):
         s = rule(s)

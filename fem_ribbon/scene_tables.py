@@ -17,7 +17,7 @@ from .schema import markdown_rows, param, plain, specs_of, table, tables_of
 
 __all__ = ["Ribbon", "Rod", "End", "Ramp", "Load", "Mesh", "Closure", "Initial", "Solver",
            "Output", "Continuation", "Scene", "TABLES", "DEFAULTS", "END_DEFAULTS", "RAMPABLE", "MODELS", "AUTO",
-           "NO_ETA_MODELS", "END_TYPES", "OBSERVABLES", "markdown_table"]
+           "NO_ETA_MODELS", "END_TYPES", "OBSERVABLES", "ResolvedDefaults", "markdown_table"]
 
 MODELS = ("sadowsky", "wunderlich", "sadowsky_corrected", "rod")
 AUTO = "auto"  # the `model` value resolved by fem_ribbon.model_choice to one of MODELS
@@ -26,6 +26,10 @@ END_TYPES = ("clamped", "pinned", "free")
 OBSERVABLES = ("energy", "end_force", "end_moment", "end_position", "end_rotation",
                "midspan_deflection", "elastica", "linking", "symmetry", "unresolved_rotation")
 ZERO = (0.0, 0.0, 0.0)
+# the scenes whose start keys have dependent defaults (fem_ribbon.scene_rules, written with
+# their reason as `resolved_defaults`)
+BAND = ("a closed, naturally flat rectangular band with closure.half_turns = 1 (when unset; "
+        "recorded with the reason in `resolved_defaults`)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -142,13 +146,15 @@ class Mesh:
         "direct", "`tanh` (Wunderlich, κg = 0): η' W = 2 tanh s with s an unknown, so the "
         "striction line cannot cross an edge; `bounded` (same): η' W = 2u with the box "
         "|u| ≤ mesh.slope_bound on the dofs of u, solved by SNES `vinewtonrsls`",
-        choices=("direct", "tanh", "bounded"))
+        choices=("direct", "tanh", "bounded"),
+        shown_default=f'`"direct"`; `"tanh"` (Wunderlich) from the `mobius` start of {BAND}')
     slope_bound: float = param(0.999, "the box of `bounded`", low=0.0, high=1.0, low_open=True,
                                high_open=True)
     strain_penalty: float = param(
         0.0, "β/stiffness: adds 2β|q' − ½ q ω|² (≈ (β/2)|Ω(q) − ω|², a polynomial, so "
         "integrated exactly), charging frame rotation inside an element that the DG strains do "
-        "not see (needed by energy descents)", low=0.0)
+        "not see (needed by energy descents)", low=0.0,
+        shown_default=f"0; 10 from the `mobius` start of {BAND}")
     refine_at: float = param(None, "S where the mesh is graded (e.g. a Möbius flat point)", "m",
                              kind="number", optional=True, low=0.0, high="ribbon.length",
                              low_open=True, high_open=True)
@@ -181,7 +187,8 @@ class Initial:
     shape: str = param("reference", "`reference` (planar), `helix` (constant helix_strains) or "
                        "`mobius` (closed, one half-turn: the Ritz approximation of Sadowsky's "
                        "band, fem_ribbon/reference/mobius_ritz.py)",
-                       choices=("reference", "helix", "mobius"))
+                       choices=("reference", "helix", "mobius"),
+                       shown_default=f'`"reference"`; `"mobius"` for {BAND}')
     helix_strains: tuple = param(ZERO, "helix: the constant strains (ω1, ω2, ω3)", "1/m")
     eta: float = param(0.0, "starting η (a constant)")
     perturbation: float = param(0.0, "amplitude of a rotation added to the start: angle = "
@@ -192,7 +199,8 @@ class Initial:
     perturbation_mode: int = param(1, "mode of that rotation", low=0, high=100)
     perturbation_shape: str = param("cos", "shape of that rotation", choices=("cos", "sin"))
     relax: bool = param(False, "viscous (proximal-point) descent from the start to an "
-                        "equilibrium before the load path; the relaxed state is step 0")
+                        "equilibrium before the load path; the relaxed state is step 0",
+                        shown_default=f"false; true from the `mobius` start of {BAND}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -264,6 +272,18 @@ class Continuation:
 
 
 @dataclasses.dataclass(frozen=True)
+class ResolvedDefaults:
+    """Keys the user did not set that a rule gave a value other than their ordinary default
+    (fem_ribbon.scene_rules: a dependent default), and why."""
+    keys: tuple  # dotted keys, e.g. "initial.shape"
+    reason: str
+
+    def plain(self):
+        """The record a resolved scene writes (resolved_defaults): read back, it resolves again."""
+        return {"keys": list(self.keys), "reason": self.reason}
+
+
+@dataclasses.dataclass(frozen=True)
 class Scene:
     """A validated scene: every default resolved, every table typed."""
     model: str = param("wunderlich", "`sadowsky` (eq:Energy6), `wunderlich` (eq:Energy5/"
@@ -287,6 +307,7 @@ class Scene:
     continuation: Continuation = table(Continuation, "arclength continuation")
     source: str = "<dict>"
     model_choice: object = None  # model_choice.ModelChoice of a scene given model = "auto"
+    resolved_defaults: object = None  # ResolvedDefaults: keys a rule set because the scene needs them
 
     @property
     def is_ribbon(self):
@@ -344,6 +365,8 @@ class Scene:
         del d["source"]
         if self.model_choice is None:  # a model given by name: no record
             del d["model_choice"]
+        if self.resolved_defaults is None:  # every key its ordinary default or given
+            del d["resolved_defaults"]
         return d
 
 

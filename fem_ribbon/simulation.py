@@ -164,6 +164,8 @@ def prepare(scene, out, comm, petsc_options, initial, reuse=None):
              f"{fm.degree}, {dofs} dofs, {len(scene.ramps)} ramped parameter(s) in "
              f"{scene.load.steps} step(s), {comm.size} MPI rank(s); forms compiled in "
              f"{jit:.2f} s")
+    if scene.resolved_defaults is not None:
+        log.info(f"fem_ribbon: dependent defaults: {scene.resolved_defaults.reason}")
     files, writer = {}, None
     out = Path(out) if out else None
     if out:
@@ -238,6 +240,9 @@ def write_outputs(r, steps, failure, start_info, continued, estimate=None):
     scene, fm, files = r.scene, r.fm, r.files
     if r.writer:
         r.writer.close()
+        if not r.writer.written:  # no converged state: no ribbon.xdmf to read as an answer
+            r.writer.discard_stale()
+            files.pop("xdmf", None)
     summary = _summary(scene, fm, r.solver, r.sampler, steps, failure, r.jit, r.dofs, r.t_start)
     if estimate is None and steps:
         estimate = model_choice.assess(fm, r.sampler)
@@ -267,7 +272,8 @@ def write_outputs(r, steps, failure, start_info, continued, estimate=None):
                  f"{summary['newton_iterations']} Newton iterations in {len(steps)} step(s), "
                  f"solve {summary['wall_time_s']['solve']:.2f} s")
     else:
-        log.info("fem_ribbon: NOT converged: no load step converged, so there is no state to report")
+        log.info("fem_ribbon: NOT converged: no load step converged, so there is no state to "
+                 "report (and no ribbon.xdmf)")
     for kind, path in files.items():
         log.info(f"  {kind:8s} {path}")
     if failure:

@@ -60,7 +60,9 @@ def closure_start_note(scene, steps):
         return ""
     if scene.closure.half_turns == 1 and scene.is_ribbon and scene.is_straight:
         start = ("initial.shape = 'mobius' with initial.relax = true, mesh.eta_slope = 'tanh' "
-                 "and mesh.strain_penalty = 10, as in fem_ribbon/scenes/mobius_band.toml")
+                 "and mesh.strain_penalty = 10, as in fem_ribbon/scenes/mobius_band.toml "
+                 "(what a naturally flat rectangular band resolves to when these keys are "
+                 "left unset)")
     else:
         start = ("initial.shape = 'helix' with initial.helix_strains near a closed circle "
                  "[2 pi/L, 0, 0], as in tests/hard_cases/ring_rod_2_half_turns.toml")

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from conftest import ROOT
 from fem_ribbon.scene import implicit_ramps, path_scene, ramp_values, scene_from_dict
 from fem_ribbon.simulation import run
 
@@ -55,18 +56,93 @@ def test_first_scene_in_si_and_mm_gives_the_same_answer_scaled():
         assert np.allclose(rb["end.force"], ra["end.force"], rtol=0, atol=tol * 3e-3)
 
 
-def test_closed_band_from_the_straight_start_says_which_start_it_needs():
-    """A paper Moebius band in mm (L = 200, W = 20, Y = 4000 N/mm^2, h = 0.1) with only the
-    closure keys: from the default straight start Newton cannot close it.  The failure names
-    the start to use, and does not suggest arclength continuation (there is no load to follow)."""
+def test_closed_band_from_the_straight_start_says_which_start_it_needs(tmp_path):
+    """A paper Moebius band in mm (L = 200, W = 20, Y = 4000 N/mm^2, h = 0.1) started, as the
+    user asks, from the straight strip: Newton cannot close it.  The failure names the start
+    to use, and does not suggest arclength continuation (there is no load to follow).  With
+    no converged state the run writes no ribbon.xdmf (and removes one an earlier run left)."""
     import pytest
     from fem_ribbon.solver import SolveFailure
     scene = scene_from_dict({
         "ribbon": {"length": 200.0, "width": 20.0, "youngs_modulus": 4000.0, "thickness": 0.1},
         "closure": {"closed": True, "half_turns": 1}, "mesh": {"elements": 8},
-        "output": {"xdmf": False, "picture": False, "observables": ["energy"]}})
+        "initial": {"shape": "reference"},
+        "output": {"picture": False, "observables": ["energy"]}})
+    assert scene.resolved_defaults is None  # the user's own start: nothing else resolved
+    (tmp_path / "ribbon.xdmf").write_text("an earlier run's")
     with pytest.raises(SolveFailure) as err:
-        run(scene, None)
+        run(scene, tmp_path)
+    assert not (tmp_path / "ribbon.xdmf").exists() and not (tmp_path / "ribbon.h5").exists()
+    assert "xdmf" not in err.value.simulation.files
+    assert (tmp_path / "summary.json").exists()
     text = str(err.value)
     assert "initial.shape = 'mobius'" in text and "mobius_band.toml" in text, text
     assert "arclength" not in text, text
+
+
+TWO_PI = 2.0 * np.pi
+COARSE = ["mesh.elements=32", "output.stability=false", "output.xdmf=false",
+          "output.picture=false"]
+
+
+def _closure_only(model="wunderlich", **tables):
+    """The L = 2 pi band at W/L = 1/30 with only the closure keys (and a coarse mesh)."""
+    return {"model": model, "ribbon": {"length": TWO_PI, "width": TWO_PI / 30.0},
+            "closure": {"closed": True, "half_turns": 1}, "mesh": {"elements": 32},
+            "output": {"xdmf": False, "picture": False,
+                       "observables": ["energy", "linking"]}, **tables}
+
+
+def test_closure_only_band_resolves_the_flagship_start():
+    """A closed band with one half-turn and nothing else set resolves the start keys of
+    fem_ribbon/scenes/mobius_band.toml, with the reason; a key the user sets is kept; the
+    slope is Wunderlich's only; rods and other starts get nothing; the record reads back."""
+    from fem_ribbon.scene import load_scene
+    flagship = load_scene(ROOT / "fem_ribbon" / "scenes" / "mobius_band.toml", COARSE)
+    band = scene_from_dict(_closure_only())
+    assert band.initial == flagship.initial
+    assert (band.mesh.eta_slope, band.mesh.strain_penalty) == ("tanh", 10.0)
+    assert flagship.resolved_defaults is None  # every one of them given there
+    record = band.as_dict()["resolved_defaults"]
+    assert set(record["keys"]) == {"initial.shape", "initial.relax", "mesh.eta_slope",
+                                   "mesh.strain_penalty"}
+    assert "half-turn" in record["reason"] and "mobius_band.toml" in record["reason"]
+    assert scene_from_dict(band.as_dict()) == band  # the record reads back to itself
+    own = scene_from_dict(_closure_only(mesh={"elements": 32, "strain_penalty": 3.0},
+                                        initial={"relax": False}))
+    assert (own.mesh.strain_penalty, own.initial.relax, own.initial.shape) == (3.0, False, "mobius")
+    assert own.resolved_defaults.keys == ("initial.shape", "mesh.eta_slope")
+    edited = band.as_dict()
+    edited["mesh"]["strain_penalty"] = 2.0  # a resolved scene edited: the edit is the user's
+    assert scene_from_dict(edited).mesh.strain_penalty == 2.0
+    sadowsky = scene_from_dict(_closure_only("sadowsky"))
+    assert (sadowsky.initial.shape, sadowsky.initial.relax, sadowsky.mesh.eta_slope,
+            sadowsky.mesh.strain_penalty) == ("mobius", True, "direct", 10.0)
+    helix = scene_from_dict(_closure_only(initial={"shape": "helix",
+                                                   "helix_strains": [1.0, 0.0, 0.0]}))
+    rod = scene_from_dict(_closure_only("rod"))
+    three = scene_from_dict(_closure_only(closure={"closed": True, "half_turns": 3}))
+    for s in (helix, rod, three):
+        assert s.resolved_defaults is None and s.mesh == scene_from_dict(
+            {"mesh": {"elements": 32}}).mesh
+    assert rod.initial.shape == three.initial.shape == "reference"
+
+
+def test_closure_only_band_converges_to_the_flagship_energy():
+    """From the resolved defaults alone, the band relaxes to the U of mobius_band.toml on the
+    same (coarse) mesh, with Lk = 1/2."""
+    from fem_ribbon.scene import load_scene
+    flagship = run(load_scene(ROOT / "fem_ribbon" / "scenes" / "mobius_band.toml", COARSE), None)
+    band = run(scene_from_dict(_closure_only()), None)
+    assert band.summary["converged"] and band.summary["start"]["relaxation"]["converged"]
+    U, U0 = (s.summary["observables"][-1]["energy_normalized"] for s in (band, flagship))
+    # the same discrete problem: the two differ by the solver's tolerance (flagship's
+    # snes_atol = 2e-8 against the default), far below 1e-6
+    assert abs(U / U0 - 1.0) < 1e-6, (U, U0)
+    assert abs(band.summary["observables"][-1]["linking_number"] - 0.5) < 1e-4
+    # the Ritz start does not meet the discrete constraints: meeting them raises E, and the
+    # relaxation's line says so rather than reading as a descent that went up
+    relaxation = band.summary["start"]["relaxation"]
+    assert relaxation["energy_end"] > relaxation["energy_start"]
+    assert "does not meet the constraints" in relaxation["message"], relaxation["message"]
+    assert relaxation["energy_first"] >= relaxation["energy_end"]
