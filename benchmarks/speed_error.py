@@ -89,7 +89,9 @@ CASES = {
         "richardson", "relative error of the energy E", "P3", "P3"),
     "mobius": Case(
         "mobius", MOBIUS_SCENE, tuple(MOBIUS_QUICK),
-        (Disc("P2", 2, (), (64, 128, 256, 512)), Disc("P3", 3, (), (32, 64)),
+        # no P3: mesh.eta_slope = "tanh" needs degree <= 2; at P3 eta' crossed |eta' W| = 2
+        # between the collocation points and U fell below the P2 limit (results/mobius_p3.md)
+        (Disc("P2", 2, (), (64, 128, 256, 512)),
          Disc("P2 graded", 2, (f"mesh.refine_at={HALF_L}", "mesh.grading=2"), (32, 64, 128))),
         "richardson", "relative error of U = 2E/(D W), relaxed from the Ritz start", "P2"),
 }

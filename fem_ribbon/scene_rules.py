@@ -346,6 +346,14 @@ def _check_mesh(s):
     if m.eta_slope != "direct" and (s.model != "wunderlich" or not s.is_rectangular):
         fail("mesh.eta_slope", f"{m.eta_slope!r} is for rectangular Wunderlich ribbons: "
                                "ribbon.geodesic_curvature = 0 and no edge offsets")
+    if m.eta_slope != "direct" and m.degree > 2:
+        # the slope is collocated at k points, eta' is P_{k-1}: for k = 2 eta' is linear
+        # between two values inside (-2/W, 2/W), for k >= 3 it can leave that range between
+        # them, where the energy (which sees the collocated slope) misses the striction line
+        # on the ribbon: a Möbius band then drops below the P2 limit (benchmarks/results/mobius_p3.md)
+        fail("mesh.eta_slope", f"{m.eta_slope!r} needs mesh.degree <= 2 (got {m.degree}): at "
+                               "higher degree eta' can cross |eta' W| = 2 between the "
+                               "collocation points unseen; use mesh.degree = 2 or 'direct'")
     if m.end_grading != 1.0 and m.refine_at is not None and m.grading != 1.0:
         fail("mesh.end_grading", "grades towards the ends: not with a grading towards "
                                  "mesh.refine_at (set one of mesh.grading, mesh.end_grading to 1)")

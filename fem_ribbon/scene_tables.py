@@ -141,7 +141,8 @@ class Mesh:
     eta_slope: str = param(
         "direct", "`tanh` (Wunderlich, κg = 0): η' W = 2 tanh s with s an unknown, so the "
         "striction line cannot cross an edge; `bounded` (same): η' W = 2u with the box "
-        "|u| ≤ mesh.slope_bound on the dofs of u, solved by SNES `vinewtonrsls`",
+        "|u| ≤ mesh.slope_bound on the dofs of u, solved by SNES `vinewtonrsls`; both "
+        "need mesh.degree ≤ 2",
         choices=("direct", "tanh", "bounded"))
     slope_bound: float = param(0.999, "the box of `bounded`", low=0.0, high=1.0, low_open=True,
                                high_open=True)

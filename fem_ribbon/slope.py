@@ -22,7 +22,9 @@ The constraint of "tanh" and "bounded" is collocated at the k Gauss–Lobatto po
 element (Formulation.dx_slope), not L²-projected: a projection of the saturating tanh(s) onto
 P_{k−1} overshoots, so |eta' W| could exceed 2 between the collocated values (a striction line
 on the ribbon that the energy does not see).  For k = 2, eta' is linear between two collocated
-values inside (−2, 2), so the surface built from eta is valid everywhere.
+values inside (−2, 2), so the surface built from eta is valid everywhere.  For k ≥ 3 it is a
+polynomial through k such values that can cross ±2 between them, unseen by the energy (which
+uses s): the scene rules refuse both strategies above degree 2.
 """
 import numpy as np
 import ufl

@@ -40,6 +40,8 @@ def with_(**changes):
     ({"solver": {"options": {"foo": 1}}}, "solver.options.foo"),
     ({"mesh": {"eta_slope": "sinh"}}, "mesh.eta_slope"),
     ({"model": "sadowsky", "mesh": {"eta_slope": "bounded"}}, "mesh.eta_slope"),
+    ({"mesh": {"eta_slope": "tanh", "degree": 3}}, "mesh.eta_slope"),
+    ({"mesh": {"eta_slope": "bounded", "degree": 3}}, "mesh.eta_slope"),
     ({"mesh": {"slope_bound": 1.0}}, "mesh.slope_bound"),
     ({"mesh": {"grading": 9.0}}, "mesh.grading"),
     ({"mesh": {"refine_at": 2.0}}, "mesh.refine_at"),
