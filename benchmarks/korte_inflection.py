@@ -24,24 +24,36 @@ from korte_branch import CASES
 from korte_twisted_strip import SCENES, stages
 
 
-def arch_modes(case, elements, delta, mesh=None, count=4):
-    """Stage 1, then stage 2's start solved at zero twist; its lowest eigenvalues in both metrics."""
+ANGLE_MAX = 2.0 * np.pi  # the twist at load fraction 1 of stage 2
+
+
+def _twisted(case, elements, delta, mesh):
+    """Stage 1 (the arch), then stage 2's formulation started from it: (label, mesh settings,
+    (fm, solver, problem) or None, the stage-1 failure or None)."""
     from fem_ribbon.formulation import Formulation
     from fem_ribbon.problem import Problem
     from fem_ribbon.solver import NonlinearSolver
-    from fem_ribbon.stability import constrained_hessian_modes
     label, path, overrides = CASES[case]
     mesh = mesh or {}
     overrides = {**overrides, "mesh": {**overrides.get("mesh", {}), **mesh, "elements": elements}}
-    short, twist = stages(SCENES / path, overrides, delta, 2.0 * np.pi, 10)
-    t0 = time.perf_counter()
+    short, twist = stages(SCENES / path, overrides, delta, ANGLE_MAX, 10)
     arch, err = run_or_stop(short)
     if err:
-        return {"label": label, "elements": elements, "mesh": mesh, "stage1_failure": err}
+        return label, mesh, None, err
     fm = Formulation(twist, MPI.COMM_SELF)
     fm.interpolate_from(arch.formulation)
     solver = NonlinearSolver(fm, twist.solver.prefix, twist.solver.options)
-    problem = Problem(fm, solver)
+    return label, mesh, (fm, solver, Problem(fm, solver)), None
+
+
+def arch_modes(case, elements, delta, mesh=None, count=4):
+    """Stage 1, then stage 2's start solved at zero twist; its lowest eigenvalues in both metrics."""
+    from fem_ribbon.stability import constrained_hessian_modes
+    t0 = time.perf_counter()
+    label, mesh, live, err = _twisted(case, elements, delta, mesh)
+    if err:
+        return {"label": label, "elements": elements, "mesh": mesh, "stage1_failure": err}
+    fm, solver, problem = live
     problem.set_parameter(0.0)
     ok, *_ = solver.solve()
     rec = {"label": label, "elements": elements, "mesh": mesh, "converged": bool(ok)}
@@ -56,27 +68,18 @@ def arch_modes(case, elements, delta, mesh=None, count=4):
 def path_at(case, elements, delta, mesh, twists, step=0.01):
     """Stage 1, then stage 2 by natural-parameter steps of `step` rad: at each of `twists`
     (increasing, rad) the energy [B/L] and max |eta' W| of the equilibrium."""
-    from fem_ribbon.formulation import Formulation
     from fem_ribbon.observables import Sampler
-    from fem_ribbon.problem import Problem
-    from fem_ribbon.solver import NonlinearSolver
-    label, path, overrides = CASES[case]
-    overrides = {**overrides, "mesh": {**overrides.get("mesh", {}), **mesh, "elements": elements}}
-    angle_max = 2.0 * np.pi
-    short, twist = stages(SCENES / path, overrides, delta, angle_max, 10)
     t0 = time.perf_counter()
-    arch, err = run_or_stop(short)
+    label, mesh, live, err = _twisted(case, elements, delta, mesh)
     if err:
         return {"label": label, "elements": elements, "mesh": mesh, "stage1_failure": err}
-    fm = Formulation(twist, MPI.COMM_SELF)
-    fm.interpolate_from(arch.formulation)
-    solver = NonlinearSolver(fm, twist.solver.prefix, twist.solver.options)
-    problem, sampler = Problem(fm, solver), Sampler(fm)
+    fm, solver, problem = live
+    sampler = Sampler(fm)
     rows, angle = [], 0.0
     for target in twists:
         while angle < target - 1e-12:
             angle = min(angle + step, target)
-            problem.set_parameter(angle / angle_max)
+            problem.set_parameter(angle / ANGLE_MAX)
             ok, *_ = solver.solve()
             if not ok:
                 return {"label": label, "elements": elements, "mesh": mesh, "rows": rows,
