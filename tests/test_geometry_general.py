@@ -11,6 +11,9 @@ from fem_ribbon import profile as prof
 from fem_ribbon.reference_curve import ReferenceCurve
 
 EPS = np.finfo(float).eps
+# the reference curve's integrals are asked for round-off accuracy, and quad says when round-off
+# stops it short of that: the asserted tolerances (1e-12 W and above) absorb it
+pytestmark = pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
 ETAS = np.linspace(-1.5, 1.5, 13)
 
 

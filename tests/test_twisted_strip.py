@@ -51,20 +51,23 @@ def test_energy_matches_independent_solve_bvp(energies):
 def test_bounded_slope_matches_direct_and_holds_its_box(energies):
     """mesh.eta_slope = "bounded": with the box inactive it is the same equilibrium as eta'
     itself; with the box cutting the slope, |eta' W| stays within it and E can only rise."""
-    E_direct, direct = energies[32]
+    # degree 2: above it the box on the dofs no longer bounds the slope between them (refused)
+    p2 = ["mesh.elements=32", "mesh.degree=2"]
+    direct = run(load_scene(SCENE, p2), None)
+    E_direct = direct.summary["energy"]
     eps = np.finfo(float).eps
-    sim = run(load_scene(SCENE, ["mesh.elements=32", "mesh.eta_slope=bounded"]), None)
+    sim = run(load_scene(SCENE, p2 + ["mesh.eta_slope=bounded"]), None)
     assert sim.summary["converged"]
     assert abs(sim.summary["energy"] - E_direct) < 1e6 * eps * abs(E_direct)
     u_max = 0.5 * direct.summary["observables"][-1]["max_abs_eta_prime_w"]
     bound = 0.9 * u_max
-    boxed = run(load_scene(SCENE, ["mesh.elements=32", "mesh.eta_slope=bounded",
-                                   f"mesh.slope_bound={bound}"]), None)
+    boxed = run(load_scene(SCENE, p2 + ["mesh.eta_slope=bounded",
+                                        f"mesh.slope_bound={bound}"]), None)
     assert boxed.summary["converged"]
     fm = boxed.formulation
     assert len(fm.active_bound_dofs()) > 0
     u = fm.u.x.array[np.asarray(compat.collapse(fm.W.sub(fm.index["u"]))[1])]
     assert np.abs(u).max() <= bound * (1 + 1e3 * eps)  # the box holds on the dofs (nodes) ...
-    # ... and between them for k = 2 only (this scene has k = 3: a P2 slope may bulge a little)
-    assert boxed.summary["observables"][-1]["max_abs_eta_prime_w"] < 2.0 * bound * 1.01
+    # ... and between them, at degree 2 (the observable samples quadrature points and nodes)
+    assert boxed.summary["observables"][-1]["max_abs_eta_prime_w"] < 2.0 * bound * (1 + 1e3 * eps)
     assert boxed.summary["energy"] > E_direct
