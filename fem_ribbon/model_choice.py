@@ -251,10 +251,15 @@ def _points(fm):
     return np.concatenate([pts, [[0.0], [1.0]]])
 
 
-def _max_abs(fm, expr):
-    """max over the quadrature points and nodes of |expr| (UFL), over every rank."""
-    values = compat.expression(expr, _points(fm)).eval(
-        np.arange(fm.mesh.topology.index_map(1).size_local, dtype=np.int32))
+def _max_abs_slope(fm):
+    """max over the quadrature points and nodes of |eta' W|, over every rank.  The compiled
+    Expression is kept on the formulation: W is a Constant, so a retargeted formulation (a
+    sweep's next case) evaluates it again without building it again."""
+    expr = getattr(fm, "_slope_expression", None)
+    if expr is None:
+        expr = fm._slope_expression = compat.expression(
+            fm.derivative(fm.f["eta"]) * fm.c["ribbon.width"], _points(fm))
+    values = expr.eval(np.arange(fm.mesh.topology.index_map(1).size_local, dtype=np.int32))
     local = float(np.max(np.abs(values))) if values.size else 0.0
     return fm.comm.allreduce(local, op=MPI.MAX)
 
@@ -300,9 +305,7 @@ def assess(fm, sampler):
                         "bending term; the change is minus the rod's energy out of the plane"}
     elif scene.model in ("sadowsky", "wunderlich"):
         other = "wunderlich" if scene.model == "sadowsky" else "sadowsky"
-        W = fm.c["ribbon.width"]
-        eta = fm.f["eta"]
-        slope = _max_abs(fm, fm.derivative(eta) * W)
+        slope = _max_abs_slope(fm)
         ends = {}
         L = sampler.length
         values = sampler.at(np.array([0.0, L]), names=("q", "eta"))["eta"]
