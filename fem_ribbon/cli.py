@@ -84,7 +84,7 @@ def _parser():
                           "continuation) and write summary.json, table.csv, ribbon.xdmf/.h5 "
                           "and ribbon.png into --out.",
                           "--set model=auto (or model = \"auto\" in the file) picks the "
-                          "simplest model valid for the scene (rod, Sadowsky checked after the "
+                          "simplest model valid for the scene (planar, Sadowsky checked after the "
                           "solve, Wunderlich) and reports why, and what the other model would "
                           "change, in summary.json's model record.",
                           "Exit code 0: converged; 1: a step failed (what converged is kept, "

@@ -4,12 +4,14 @@ The choice, made on the validated scene before any solve (`resolve_auto`), most 
 
 - the general ribbon (Wunderlich's energy with eq:Bounds or fem_ribbon.edges) when the scene
   has geodesic curvature or edge offsets: no simpler model has those edges;
-- the rod, B1 = D W, when the scene data guarantee planar bending about d1 = e_y (`planar`):
+- the planar reduction (model 'planar', fem_ribbon.planar: x in the plane (x, z), one angle),
+  B = D W, when the scene data guarantee planar bending about d1 = e_y (`planar`):
   then eta = 0 and omega3 = 0 along the whole path (the loads and supports are symmetric under
   the reflection y -> −y, the start is in the plane, nothing prescribes eta), Wunderlich's
-  density is (D W/2) omega1², the rod's bending term, and omega2 = omega3 = 0 leave B2 and C
+  density is (D W/2) omega1², the elastica's, and omega2 = omega3 = 0 leave the rod's B2 and C
   out of the equilibrium.  Not when the run computes stability (output.stability, arclength
-  continuation): out of the plane the rod's B2 and C only stand for the ribbon's constraints;
+  continuation): the planar Hessian misses the out-of-plane modes and the 3D rod's B2 and C
+  only stand for the ribbon's constraints there, so such a scene is Wunderlich's;
 - Wunderlich when the width matters in a way the scene data show (a width ramp, a
   prescribed eta, a slope strategy, a Möbius band's flat point, a stability computation);
 - otherwise Sadowsky, checked after the solve (`assess`): Wunderlich's density is Sadowsky's
@@ -39,7 +41,7 @@ from . import compat, ops
 from .energy import ribbon_energy_density
 from .scene_tables import AUTO
 
-__all__ = ["ModelChoice", "resolve_auto", "planar", "wunderlich_reasons", "assess",
+__all__ = ["ModelChoice", "resolve_auto", "planar", "planar_rod_dict", "wunderlich_reasons", "assess",
            "needs_wunderlich", "model_record", "energy_change_density", "describe", "warn_outside_validity",
            "ENERGY_TOLERANCE", "SLOPE_LIMIT", "AUTO"]
 
@@ -187,6 +189,19 @@ def _rod_dict(s, given):
     return d
 
 
+def planar_rod_dict(given, validate):
+    """The scene file, with model = "planar" and its [rod] table, of a ribbon scene file given
+    model = "planar" without one: B1 = D W (as `auto` takes it), for a naturally flat
+    rectangular ribbon."""
+    from .schema import fail
+    wund = validate(dict(given, model="wunderlich"))
+    if not wund.is_rectangular or any(wund.ribbon.natural_curvature):
+        fail("ribbon.natural_curvature", "model = 'planar' without a [rod] table takes B1 = D W "
+             "from a naturally flat rectangular ribbon (natural_curvature = [0, 0, 0], no "
+             "geodesic curvature or edge offsets); give a [rod] table otherwise")
+    return dict(_rod_dict(wund, given), model="planar")
+
+
 def resolve_auto(given, validate):
     """The scene of raw dict `given` (model = "auto", or a resolved scene's model_choice
     record with requested = "auto") with the simplest valid model, its ModelChoice attached;
@@ -201,10 +216,16 @@ def resolve_auto(given, validate):
         return _chosen(wund, "wunderlich", "; ".join(reasons))
     why_not_rod = planar(wund)
     if why_not_rod is None:
-        rod = validate(_rod_dict(wund, given))
-        return _chosen(rod, "rod", "planar bending about d1 = e_y guaranteed by the scene (loads, "
-                       "supports and start symmetric under y -> −y, eta not prescribed): eta = "
-                       "0, omega3 = 0, and Wunderlich's energy is the rod's with B1 = D W")
+        # the planar reduction, not the 3D rod: the same equilibria (omega2 = omega3 = 0 along
+        # the path) for a fraction of the unknowns.  planar() has already refused a stability
+        # computation, which then goes to Wunderlich (wunderlich_reasons): neither the planar
+        # Hessian (no out-of-plane modes) nor the 3D rod's (B2, C stand-ins) is the ribbon's
+        rod = validate(dict(_rod_dict(wund, given), model="planar"))
+        return _chosen(rod, "planar", "planar bending about d1 = e_y guaranteed by the scene "
+                       "(loads, supports and start symmetric under y -> −y, eta not "
+                       "prescribed, no stability computation): eta = 0, omega2 = omega3 = 0, "
+                       "and Wunderlich's energy is the elastica's (B/2) theta'^2 with B = D W, "
+                       "solved in the plane (x, z) (fem_ribbon.planar)")
     sadowsky = validate(dict(given, model="sadowsky"))
     eta = tuple(wund.ends[n].eta for n in ("start", "end"))
     choice = ModelChoice(AUTO, "sadowsky", f"not planar ({why_not_rod}); Sadowsky, to be "

@@ -54,9 +54,11 @@ class Sampler:
         S = np.atleast_1d(np.asarray(S, dtype=float)) / self.scales.length
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(S, 0.0, self.fm.length)
-        out = {n: compat.eval_at_points(self.field(n), pts, self._tree)
-               * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE))
-               for n in names if n in self.fm.index}
+        evaluate = lambda n: compat.eval_at_points(self.field(n), pts, self._tree)
+        embed = getattr(self.fm, "embed_point_values", None)  # the planar reduction's 3D values
+        raw = (embed(evaluate, names) if embed is not None else
+               {n: evaluate(n) for n in names if n in self.fm.index})
+        out = {n: v * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE)) for n, v in raw.items()}
         q = out["q"].T
         d = [np.array(kin.rotate(q, e)).T for e in kin.E]
         out["d1"], out["d2"], out["d3"] = d

@@ -99,6 +99,9 @@ class SceneActions(PathActions):
         self.written = 0
         self._stops = run.stops
         self.fm = fm
+        # the planar reduction (fem_ribbon.planar) has no constrained-Hessian machinery: its
+        # start's perturbation breaks the symmetry, and a fold is not snapped through
+        self.in_plane = getattr(fm, "planar", False)
 
     def to_user(self, values):
         from .simulation import _user_values
@@ -119,6 +122,8 @@ class SceneActions(PathActions):
         """
         from .stability import is_flat_and_straight, leave_saddles
         r = self.run
+        if self.in_plane:
+            return False
         if not (self.stability or is_flat_and_straight(r.fm)):
             return False
         self.saddles_left, self.eigenvalues = leave_saddles(r.solver, r.sampler.potential,
@@ -131,7 +136,7 @@ class SceneActions(PathActions):
         from .solver import SYMMETRY_MODES
         from .stability import critical_modes, is_flat_and_straight
         fm = self.fm
-        if not is_flat_and_straight(fm):
+        if self.in_plane or not is_flat_and_straight(fm):
             return None
         # the same answer on every rank: the eigensolve below is collective
         same = self._modes_state is not None and fm.comm.allreduce(
@@ -162,7 +167,7 @@ class SceneActions(PathActions):
         from .relaxation import INVARIANT_CHANGE, relax
         from .stability import constrained_hessian_modes
         r = self.run
-        if not r.scene.load.snap:
+        if self.in_plane or not r.scene.load.snap:
             return None
         fm, energy = r.fm, r.sampler.potential
         u0 = fm.u.x.array.copy()

@@ -137,12 +137,12 @@ def proximal_curvature(formulation, mode):
     the viscosity's stiffness in the metric of the mode."""
     import dolfinx.fem as fem
     from mpi4py import MPI
-    from .lagrangian import proximal
     fm = formulation
     nu_c = fm.c["relaxation.viscosity"]
     u0, anchor0, nu0 = fm.u.x.array.copy(), fm.anchor.x.array.copy(), nu_c.value.copy()
     if getattr(fm, "_proximal_form", None) is None:
-        fm._proximal_form = compat.form(proximal(fm))
+        # the formulation's own term (lagrangian.proximal, or the planar reduction's)
+        fm._proximal_form = compat.form(fm.terms["proximal"])
     try:
         fm.anchor.x.array[:] = u0
         fm.u.x.array[:] = u0 + mode

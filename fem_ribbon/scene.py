@@ -35,6 +35,10 @@ def scene_from_dict(given, source="<dict>"):
         # the simplest model valid for the scene, with its reason (fem_ribbon.model_choice)
         from .model_choice import resolve_auto
         return resolve_auto(given, lambda d: scene_from_dict(d, source))
+    if given.get("model") == "planar" and "rod" not in given:
+        # a ribbon scene run on the planar reduction: its [rod] table from the ribbon, B1 = D W
+        from .model_choice import planar_rod_dict
+        given = planar_rod_dict(given, lambda d: scene_from_dict(d, source))
     given = _read_resolved_defaults(given)
     known = ["model", *TABLES]
     for key in given:

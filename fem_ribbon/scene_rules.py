@@ -10,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 
 from .schema import ROOM, fail, number, ramp_value, scale, specs_of
-from .scene_tables import NO_ETA_MODELS, RAMPABLE, Closure, End, Ramp, ResolvedDefaults
+from .scene_tables import NO_ETA_MODELS, RAMPABLE, ROD_MODELS, Closure, End, Ramp, ResolvedDefaults
 
 __all__ = ["apply", "held_taut", "CLOSED_END", "BAND_DEFAULTS", "is_closed_band"]
 
@@ -306,7 +306,7 @@ def _check_supports(s):
     for name, e in s.ends.items():
         if e.eta not in ("natural", 0.0):
             fail(f"{name}.eta", f"the {s.model} model has no eta")
-    if s.model == "rod":
+    if s.model in ROD_MODELS:
         return s  # 0 is accepted, and kept
     return replace(s, start=replace(s.start, eta="natural"), end=replace(s.end, eta="natural"))
 
@@ -345,7 +345,7 @@ def _check_ramp_target(s, key, p):
     if section == "closure" and (s.model != "rod" or not s.closure.closed):
         fail(key, f"{p} turns the closure of a closed rod (model = 'rod', closure.closed = "
                   f"true); here model = {s.model!r}, closure.closed = {s.closure.closed}")
-    if section in ("ribbon", "rod") and (section == "rod") != (s.model == "rod"):
+    if section in ("ribbon", "rod") and (section == "rod") != (s.model in ROD_MODELS):
         fail(key, f"{p} is not a parameter of model = {s.model!r}")
     if s.model == "sadowsky_corrected" and (kind == "eta" or p == "ribbon.natural_curvature"):
         fail(key, f"{p}: model 'sadowsky_corrected' has no eta and no natural curvature")
@@ -367,14 +367,15 @@ def _check_ramp_target(s, key, p):
 
 def _stiffness(s):
     """D W (ribbon) or B1 (rod) [N m^2]: the stiffness the loads are measured by."""
-    return s.rod.bending_stiffness[0] if s.model == "rod" else s.ribbon.bending_modulus * s.ribbon.width
+    return (s.rod.bending_stiffness[0] if s.model in ROD_MODELS
+            else s.ribbon.bending_modulus * s.ribbon.width)
 
 
 def _check_scales(s):
     """The force and moment scales, and the dimensionless loads, natural strains and ramped
     values: F L^2/stiffness, M L/stiffness, u/L, K L."""
     L, B = s.length, _stiffness(s)
-    label = "B1" if s.model == "rod" else "D W"
+    label = "B1" if s.model in ROD_MODELS else "D W"
     scale("ribbon.length", B / L / L, f"the force scale {label} / L^2")
     scale("ribbon.length", B / L, f"the moment scale {label} / L")
     scales = {"displacement": (L, "|u| / L"), "force": (B / L / L, "|F| L^2 / stiffness"),
@@ -417,14 +418,14 @@ def _check_mesh(s):
 def _check_initial(s):
     """The starting shape fits the scene; helix strains in range."""
     i, kg = s.initial, (0.0 if s.is_straight else 1.0)
-    if i.shape == "mobius" and (s.model == "rod" or not s.closure.closed
+    if i.shape == "mobius" and (s.model in ROD_MODELS or not s.closure.closed
                                 or s.closure.half_turns != 1 or kg != 0.0):
         fail("initial.shape", "'mobius' is the start of a closed (closure.closed = true), straight "
              "ribbon with closure.half_turns = 1")
     _ratio("initial.helix_strains", i.helix_strains, 1.0 / s.length, "|omega| L")
     if i.shape == "helix" and not any(i.helix_strains):
         fail("initial.helix_strains", "a helix needs non-zero strains")
-    if i.shape == "helix" and s.model != "rod" and kg != 0.0:
+    if i.shape == "helix" and s.model not in ROD_MODELS and kg != 0.0:
         # an annulus (a number kappa_g) starts on a helix of its own geodesic curvature: with
         # omega3 = 0, a cone's circle (demos/annulus); a table has no constant strains to give
         k = s.ribbon.geodesic_curvature
@@ -606,6 +607,25 @@ def _check_curvature_ramp(s):
     return s
 
 
+def _check_planar(s):
+    """model = "planar": the scene stays in the plane (x, z) (fem_ribbon.plane) and asks for
+    nothing the in-plane model cannot give."""
+    if s.model != "planar":
+        return s
+    from .plane import out_of_plane
+    why = out_of_plane(s)
+    if why:
+        key, reason = why
+        fail(key, f"{reason}; model = 'planar' is the elastica in the plane (x, z), bent about "
+                  "d1 = e_y: use model = 'rod' (or 'auto') for this scene")
+    if s.output.stability or s.continuation.method == "arclength":
+        key = "output.stability" if s.output.stability else "continuation.method"
+        fail(key, "model = 'planar' has only the in-plane Hessian, which misses every "
+                  "out-of-plane mode (lateral buckling, twist): use model = 'rod' or 'wunderlich' "
+                  "for a stability computation")
+    return s
+
+
 def apply(s, end_given=(), given=None):
     """Every rule in order; `end_given` is the keys of the scene file's [end] table, `given`
     the dotted keys the scene file sets (None: every key, so no dependent default)."""
@@ -615,6 +635,7 @@ def apply(s, end_given=(), given=None):
     if given is not None:
         s = _band_defaults(s, set(given))
     for rule in (_check_supports, _check_ramps, _check_scales, _check_mesh, _check_initial,
-                 _check_output, _check_continuation, _check_curvature_ramp, _check_reach):
+                 _check_output, _check_continuation, _check_curvature_ramp, _check_reach,
+                 _check_planar):
         s = rule(s)
     return s

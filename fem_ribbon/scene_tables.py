@@ -7,8 +7,9 @@ eta and eta'), 'sadowsky' (its narrow limit eq:Energy6, eta algebraic), 'sadowsk
 (Freddi, Hornung, Mora and Paroni's corrected Sadowsky energy, a function of omega1 and omega3
 only: a Kirchhoff rod with omega2 = 0, no eta and no developability constraint; naturally flat
 rectangular ribbons only, so ribbon.geodesic_curvature = 0 and ribbon.natural_curvature = 0),
-and 'rod' (quadratic Kirchhoff rod).  The three ribbon models take the [ribbon] table; 'rod'
-takes [rod].  Cross-field rules are in fem_ribbon.scene_rules.
+'rod' (quadratic Kirchhoff rod) and 'planar' (its planar reduction, the elastica: bending about
+d1 = e_y in the plane (x, z), fem_ribbon.planar).  The three ribbon models take the [ribbon]
+table; 'rod' and 'planar' take [rod] (a 'planar' scene without one: B1 = D W).  Cross-field rules are in fem_ribbon.scene_rules.
 """
 import dataclasses
 import math
@@ -17,11 +18,12 @@ from .schema import markdown_rows, param, plain, specs_of, table, tables_of
 
 __all__ = ["Ribbon", "Rod", "End", "Ramp", "Load", "Mesh", "Closure", "Initial", "Solver",
            "Output", "Continuation", "Scene", "TABLES", "DEFAULTS", "END_DEFAULTS", "RAMPABLE", "MODELS", "AUTO",
-           "NO_ETA_MODELS", "END_TYPES", "OBSERVABLES", "ResolvedDefaults", "markdown_table"]
+           "NO_ETA_MODELS", "ROD_MODELS", "END_TYPES", "OBSERVABLES", "ResolvedDefaults", "markdown_table"]
 
-MODELS = ("sadowsky", "wunderlich", "sadowsky_corrected", "rod")
+MODELS = ("sadowsky", "wunderlich", "sadowsky_corrected", "rod", "planar")
 AUTO = "auto"  # the `model` value resolved by fem_ribbon.model_choice to one of MODELS
-NO_ETA_MODELS = ("sadowsky_corrected", "rod")  # models without the generatrix slope eta
+NO_ETA_MODELS = ("sadowsky_corrected", "rod", "planar")  # models without the generatrix slope eta
+ROD_MODELS = ("rod", "planar")  # the models of the [rod] table (stiffness B1)
 END_TYPES = ("clamped", "pinned", "free")
 OBSERVABLES = ("energy", "end_force", "end_moment", "end_position", "end_rotation",
                "midspan_deflection", "elastica", "linking", "symmetry", "unresolved_rotation")
@@ -291,8 +293,11 @@ class Scene:
     model: str = param("wunderlich", "`sadowsky` (eq:Energy6), `wunderlich` (eq:Energy5/"
                        "eq:Energy4), `sadowsky_corrected` (Freddi et al. 2016: (B/2)(κ²+τ²)²/κ² "
                        "for |τ| ≤ |κ|, 2Bτ² beyond, B = D W; no η, finite for pure twist; κg = 0, "
-                       "no natural curvature), `rod`, or `auto`: the simplest model valid for the "
-                       "scene (fem_ribbon.model_choice: the rod for planar bending about d1, "
+                       "no natural curvature), `rod`, `planar` (the rod reduced to the plane (x, z): "
+                       "x in the plane, one angle θ about d1 = e_y, B = B1, or D W without a "
+                       "[rod] table; planar scenes only, no stability), or `auto`: the simplest "
+                       "model valid for the scene (fem_ribbon.model_choice: `planar` for planar "
+                       "bending about d1 without a stability computation, "
                        "Sadowsky re-solved as Wunderlich if max |η' W| exceeds √(12 ε), "
                        "Wunderlich otherwise), written with the reason as `model_choice`",
                        choices=MODELS + (AUTO,))
@@ -314,7 +319,7 @@ class Scene:
     @property
     def is_ribbon(self):
         """True for the three ribbon models."""
-        return self.model != "rod"
+        return self.model not in ROD_MODELS
 
     @property
     def has_eta(self):

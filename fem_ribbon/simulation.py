@@ -18,6 +18,7 @@ from mpi4py import MPI
 from . import compat, logs
 from .diagnostics import warn_rigid_twist
 from .formulation import Formulation
+from .planar import formulation_of
 from . import profile as prof
 from .edges import general_edge_functions
 from .energy import across_width_weight, surface_energy_density
@@ -152,7 +153,7 @@ def prepare(scene, out, comm, petsc_options, initial, reuse=None):
         start_info = (initial or set_start)(fm) or {}
         jit = 0.0
     else:
-        fm = Formulation(scene, comm)
+        fm = formulation_of(scene, comm)  # PlanarFormulation for model = "planar"
         start_info = (initial or set_start)(fm) or {}
         solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options, petsc_options)
         t_jit = time.perf_counter()

@@ -37,7 +37,7 @@ def set_start(formulation):
     """Set the scene's starting state (initial.shape): reference, helix or mobius."""
     if formulation.scene.initial.shape == "mobius":
         return mobius_start(formulation)
-    set_reference_state(formulation)
+    formulation.set_reference_state()  # the planar reduction has its own (fem_ribbon.planar)
     return {}
 
 

@@ -383,7 +383,7 @@ def _warm_up(job, case):
     and keep it for its first case.  Rank 0's group does it first, alone: dolfinx's JIT makes
     a process wait, with a timeout, for a module that another process is compiling."""
     from . import compat
-    from .formulation import Formulation
+    from .planar import formulation_of
     from .observables import Sampler
     from .results.fields import OutputFields
     from .solver import NonlinearSolver
@@ -391,7 +391,7 @@ def _warm_up(job, case):
     from .simulation import Simulation
     try:
         scene = scene_from_dict(_given_with(job["given"], case.params), source=job["source"])
-        fm = Formulation(scene, _GROUP["comm"])
+        fm = formulation_of(scene, _GROUP["comm"])
         solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options, job["petsc"])
         _LAST["sim"] = Simulation({}, fm, solver, Sampler(fm), OutputFields(fm), [], {})
     except Exception:  # the case itself will record what is wrong

@@ -61,22 +61,26 @@ def _rel(a, b):
 SAME_EQUILIBRIUM = 1e-8
 
 
-def test_elastica_is_the_rod_and_agrees_with_wunderlich():
+def test_elastica_is_planar_and_agrees_with_wunderlich():
     d = _file("demos/elastica/elastica.toml", mesh={"elements": 8}, output=QUIET)
     d["load"] = {"steps": 8, "ramp": [{"parameter": "end.displacement", "start": [0.0, 0.0, 0.0],
                                        "stop": [-0.8, 0.0, 0.0]}]}  # 8 elements: short of the pins' meeting
     scene = scene_from_dict(dict(d, model="auto"))
     c = scene.model_choice
-    assert (scene.model, c.used, c.requested) == ("rod", "rod", "auto")
+    assert (scene.model, c.used, c.requested) == ("planar", "planar", "auto")
     assert scene.rod.bending_stiffness[0] == pytest.approx(scene.ribbon.bending_modulus * 0.02)
-    auto, wund = _solve(dict(d, model="auto")), _solve(d)
-    assert auto["model"]["used"] == "rod" and wund["model"]["used"] == "wunderlich"
-    assert auto["converged"] and wund["converged"]
-    assert _rel(auto["energy"], wund["energy"]) < SAME_EQUILIBRIUM
+    auto, wund, rod = _solve(dict(d, model="auto")), _solve(d), _solve(_without_choice(
+        scene) | {"model": "rod"})
+    assert auto["model"]["used"] == "planar" and wund["model"]["used"] == "wunderlich"
+    assert auto["converged"] and wund["converged"] and rod["converged"]
+    # the ribbon and its rod are one discrete equilibrium; the planar reduction is another
+    # discretisation of the same elastica: they agree to discretisation error (8 elements of
+    # degree 3, where tests/test_elastica allows the other models 1e-4; test_planar fits the rate)
+    assert _rel(rod["energy"], wund["energy"]) < SAME_EQUILIBRIUM
+    assert SAME_EQUILIBRIUM < _rel(auto["energy"], wund["energy"]) < 1e-4
     fa, fw = (np.array(s["observables"][-1]["end_force"]) for s in (auto, wund))
-    assert np.linalg.norm(fa - fw) < SAME_EQUILIBRIUM * np.linalg.norm(fw)
-    # planar: the rod's energy out of the plane (what the ribbon has not) is 0
-    assert abs(auto["model"]["estimate"]["energy_change"]) < SAME_EQUILIBRIUM * auto["energy"]
+    assert np.linalg.norm(fa - fw) < 1e-4 * np.linalg.norm(fw)
+    assert auto["model"]["estimate"] is None  # nothing is out of the plane to estimate
 
 
 def test_helix_is_sadowsky_kept_and_agrees_with_wunderlich():
