@@ -39,6 +39,7 @@ import basix
 
 from . import compat, ops
 from .energy import ribbon_energy_density
+from .plane import out_of_plane
 from .scene_tables import AUTO
 
 __all__ = ["ModelChoice", "resolve_auto", "planar", "planar_rod_dict", "wunderlich_reasons", "assess",
@@ -51,7 +52,6 @@ log = logging.getLogger(__name__)
 # Wunderlich's: f(u) − 1 = u²/12 + O(u⁴), so max |eta' W| <= √(12 ε)
 ENERGY_TOLERANCE = 1e-3
 SLOPE_LIMIT = math.sqrt(12.0 * ENERGY_TOLERANCE)
-E_Y = (0.0, 1.0, 0.0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -75,68 +75,22 @@ class ModelChoice:
         return d
 
 
-def _along_y(v):
-    """Whether a vector is ±e_y (a lab axis the reflection y -> −y keeps as an axial vector)."""
-    return abs(v[0]) == 0.0 and abs(v[2]) == 0.0 and v[1] != 0.0
-
-
-def _end_planar(name, e):
-    """None if end `e` keeps the plane (x, z) under y -> −y, else why not."""
-    if e.force[1] != 0.0 or e.displacement[1] != 0.0 or e.slide_axis[1] != 0.0:
-        return f"{name} has a force, displacement or slide along e_y"
-    if e.moment[0] != 0.0 or e.moment[2] != 0.0:
-        return f"{name}.moment has components off e_y"
-    if e.type == "pinned" and not _along_y(e.pin_axis):
-        return f"{name}.pin_axis is not e_y"
-    if e.type == "clamped" and e.rotation_angle != 0.0 and not _along_y(e.rotation_axis):
-        return f"{name} is turned about an axis other than e_y"
-    if e.eta not in ("natural", 0.0):
-        return f"{name}.eta = {e.eta!r} prescribes a generatrix off d1"
-    return None
-
-
-def _ramp_planar(s, r):
-    """None if ramp `r` keeps the plane, else why not."""
-    section, kind = r.parameter.split(".")
-    values = (r.start, r.stop)
-    if kind in ("force", "displacement") and any(v[1] != 0.0 for v in values):
-        return f"load.ramp {r.parameter} has a component along e_y"
-    if kind == "moment" and any(v[0] != 0.0 or v[2] != 0.0 for v in values):
-        return f"load.ramp {r.parameter} has components off e_y"
-    if kind == "rotation_angle" and not _along_y(s.ends[section].rotation_axis):
-        return f"load.ramp {r.parameter} turns an end about an axis other than e_y"
-    if kind in ("eta", "width", "natural_curvature"):
-        return f"load.ramp {r.parameter} is not a parameter of the planar rod"
-    return None
-
-
 def planar(s):
     """None if the data of ribbon scene `s` guarantee planar bending about d1 = e_y with
     eta = 0 along the path and no stability computation, else the first reason why not."""
     r, i = s.ribbon, s.initial
     if not s.is_rectangular or any(r.natural_curvature):
         return "the ribbon is not naturally flat and rectangular"
-    if s.closure.closed:
-        return "the ribbon is closed"
-    if i.shape != "reference" or i.eta != 0.0:
+    if i.eta != 0.0:
         return "the start is not the flat reference with eta = 0"
-    if i.perturbation != 0.0 and not _along_y(i.perturbation_axis):
-        return "the start is perturbed about an axis other than e_y"
     resolved = s.resolved_defaults.keys if s.resolved_defaults is not None else ()
     if s.mesh.eta_slope != "direct" and "mesh.eta_slope" not in resolved:
         return f"mesh.eta_slope = {s.mesh.eta_slope!r} is a Wunderlich slope strategy"
     if s.output.stability or s.continuation.method == "arclength":
         return ("the run computes stability, and out of the plane the rod's B2 and C only stand "
                 "for the ribbon's constraints")
-    for name, e in s.ends.items():
-        why = _end_planar(name, e)
-        if why:
-            return why
-    for ramp in s.ramps:
-        why = _ramp_planar(s, ramp)
-        if why:
-            return why
-    return None
+    why = out_of_plane(s)  # the ends, ramps, start and closure (fem_ribbon.plane)
+    return None if why is None else " ".join(why)
 
 
 def wunderlich_reasons(s, given):

@@ -36,7 +36,7 @@ def _end(name, e):
     """(key, why) if end `e` leaves the plane (x, z) under y -> −y, else None."""
     for key in ("force", "displacement", "slide_axis"):
         if getattr(e, key)[1] != 0.0:
-            return f"{name}.{key}", f"has a component along e_y, out of the plane (x, z)"
+            return f"{name}.{key}", "has a component along e_y, out of the plane (x, z)"
     if e.moment[0] != 0.0 or e.moment[2] != 0.0:
         return f"{name}.moment", "has components off e_y: it turns the rod out of the plane"
     if e.type == "pinned" and not axis_sign(e.pin_axis):

@@ -9,7 +9,8 @@ only: a Kirchhoff rod with omega2 = 0, no eta and no developability constraint; 
 rectangular ribbons only, so ribbon.geodesic_curvature = 0 and ribbon.natural_curvature = 0),
 'rod' (quadratic Kirchhoff rod) and 'planar' (its planar reduction, the elastica: bending about
 d1 = e_y in the plane (x, z), fem_ribbon.planar).  The three ribbon models take the [ribbon]
-table; 'rod' and 'planar' take [rod] (a 'planar' scene without one: B1 = D W).  Cross-field rules are in fem_ribbon.scene_rules.
+table; 'rod' and 'planar' take [rod] (a 'planar' scene without one: B1 = D W).  Cross-field
+rules are in fem_ribbon.scene_rules.
 """
 import dataclasses
 import math
