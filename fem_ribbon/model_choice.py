@@ -39,7 +39,7 @@ import basix
 
 from . import compat, ops
 from .energy import ribbon_energy_density
-from .plane import out_of_plane
+from .plane import mirror_symmetric, out_of_plane
 from .scene_tables import AUTO
 
 __all__ = ["ModelChoice", "resolve_auto", "planar", "planar_rod_dict", "wunderlich_reasons", "assess",
@@ -91,6 +91,15 @@ def planar(s):
                 "for the ribbon's constraints")
     why = out_of_plane(s)  # the ends, ramps, start and closure (fem_ribbon.plane)
     return None if why is None else " ".join(why)
+
+
+def _symmetric(s):
+    """Why planar scene `s` goes to the 3D rod rather than the planar reduction, or None."""
+    if mirror_symmetric(s):
+        return ("the straight start stays an equilibrium of the whole path (no perturbation, "
+                "every end load along the axis): leaving it when it buckles needs the 3D rod's "
+                "symmetry-breaking step along its critical mode")
+    return None
 
 
 def wunderlich_reasons(s, given):
@@ -169,6 +178,12 @@ def resolve_auto(given, validate):
     if reasons:
         return _chosen(wund, "wunderlich", "; ".join(reasons))
     why_not_rod = planar(wund)
+    if why_not_rod is None and _symmetric(wund) is not None:
+        rod = validate(_rod_dict(wund, given))
+        return _chosen(rod, "rod", "planar bending about d1 = e_y guaranteed by the scene "
+                       "(loads, supports and start symmetric under y -> −y, eta not "
+                       "prescribed): eta = 0, omega3 = 0, and Wunderlich's energy is the rod's "
+                       f"with B1 = D W; not the planar reduction: {_symmetric(wund)}")
     if why_not_rod is None:
         # the planar reduction, not the 3D rod: the same equilibria (omega2 = omega3 = 0 along
         # the path) for a fraction of the unknowns.  planar() has already refused a stability

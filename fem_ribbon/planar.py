@@ -221,7 +221,7 @@ class PlanarFormulation:
 
     def _terms(self):
         """{name: form} of the planar Lagrangian (the names of fem_ribbon.lagrangian)."""
-        f, dx, c = self.f, self.dx, self.c
+        f, dx = self.f, self.dx
         xp = ufl.as_vector([self.derivative(f["x2"][i]) for i in range(2)])
         out = {
             "elastic_energy": self.energy_density * dx,

@@ -10,7 +10,7 @@ it): the finite elements are fem_ribbon.planar.
 """
 import numpy as np
 
-__all__ = ["PLANE_INDEX", "to_plane", "to_lab", "axis_sign", "out_of_plane"]
+__all__ = ["PLANE_INDEX", "to_plane", "to_lab", "axis_sign", "out_of_plane", "mirror_symmetric"]
 
 PLANE_INDEX = {0: 0, 2: 1}  # lab component -> in-plane component (a1 = e_x, a2 = −e_z)
 
@@ -87,3 +87,35 @@ def out_of_plane(s):
         if why:
             return why
     return None
+
+
+def _bends(v, kind):
+    """True if end datum `v` of `kind` acts across the straight rod in the plane (x, z)."""
+    if kind in ("force", "displacement"):
+        return v[2] != 0.0
+    if kind == "moment":
+        return v[1] != 0.0
+    if kind == "natural_strains":
+        return v[0] != 0.0
+    return kind == "rotation_angle" and v != 0.0
+
+
+def mirror_symmetric(s):
+    """True if the straight start of planar scene `s` stays an equilibrium of its whole path:
+    no perturbation, no natural curvature in the plane, and every end force, displacement,
+    moment and rotation along the rod's axis (symmetric under z -> −z).  Such a path buckles
+    only through a symmetry-breaking step, which the planar model does not take (it has no
+    constrained Hessian to find the critical mode): the 3D rod does it."""
+    if s.initial.perturbation != 0.0:
+        return False
+    if not s.is_ribbon and s.rod.natural_strains[0] != 0.0:
+        return False
+    for e in s.ends.values():
+        if any(_bends(getattr(e, k), k) for k in ("force", "displacement", "moment",
+                                                   "rotation_angle")):
+            return False
+    for r in s.ramps:
+        kind = r.parameter.split(".")[1]
+        if _bends(r.start, kind) or _bends(r.stop, kind):
+            return False
+    return True

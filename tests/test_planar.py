@@ -120,6 +120,23 @@ def test_auto_picks_planar_without_stability_and_wunderlich_with_it():
     assert stab.model == "wunderlich" and "stability" in stab.model_choice.reason
 
 
+def test_auto_takes_the_rod_for_a_straight_start_that_must_buckle():
+    """An unperturbed straight column under end shortening stays an equilibrium of its whole
+    path: auto gives it the 3D rod, whose symmetry-breaking step buckles it (the planar model
+    has none), and the buckled path is the perturbed planar one."""
+    d = _elastica(model="auto", mesh={"elements": 32, "degree": 2})
+    d["initial"] = {}
+    straight = scene_from_dict(d)
+    assert straight.model == "rod" and "symmetry-breaking" in straight.model_choice.reason
+    sim = run(straight)
+    assert sim.summary["converged"]
+    bent = run(scene_from_dict(_elastica(model="planar", mesh={"elements": 32, "degree": 2})))
+    e_rod, e_planar = (s.summary["observables"][-1]["energy"] for s in (sim, bent))
+    # the two discretisations differ by their errors at 32 P2 elements (the rod's is ~1e-4 at
+    # the path's end, past the pins' meeting); a branch other than the first mode is O(1) away
+    assert e_rod == pytest.approx(e_planar, rel=1e-3)
+
+
 @pytest.mark.parametrize("over, key", [
     ({"end": {"type": "pinned", "pin_axis": [0.0, 0.0, 1.0]}}, "end.pin_axis"),
     ({"initial": {"perturbation": 0.05, "perturbation_axis": [1.0, 0.0, 0.0]}},
