@@ -411,7 +411,22 @@ def _check_mesh(s):
     if m.end_grading != 1.0 and m.refine_at is not None and m.grading != 1.0:
         fail("mesh.end_grading", "grades towards the ends: not with a grading towards "
                                  "mesh.refine_at (set one of mesh.grading, mesh.end_grading to 1)")
+    _check_sequence(s)
     return s
+
+
+def _check_sequence(s):
+    """mesh.sequence: increasing element counts >= 2 below mesh.elements, for a relaxed start."""
+    seq = s.mesh.sequence
+    if not seq:
+        return
+    counts = list(seq) + [s.mesh.elements]
+    if seq[0] < 2 or any(b <= a for a, b in zip(counts, counts[1:])):
+        fail("mesh.sequence", f"must be increasing element counts >= 2, each below "
+                              f"mesh.elements = {s.mesh.elements}, got {list(seq)}")
+    if not s.initial.relax:
+        fail("mesh.sequence", "carries a relaxed start up to mesh.elements: it needs "
+                              "initial.relax = true")
 
 
 def _check_initial(s):

@@ -163,6 +163,13 @@ class Mesh:
                            low=1.0, high=4.0)
     end_grading: float = param(1.0, "power of a grading towards both ends (1: uniform), e.g. "
                                "for the boundary layer of eta at a clamp", low=1.0, high=4.0)
+    sequence: tuple = param(
+        (), "mesh sequencing: coarser element counts, increasing, each < mesh.elements; the "
+        "start is relaxed on the first, each next mesh (and then mesh.elements) starts from "
+        "the previous one's equilibrium (interpolated) and solves it by Newton, relaxing only "
+        "if Newton fails; same degree, grading and slope (needs initial.relax = true); "
+        "wall_time_s.solve includes these solves (wall_time_s.sequence)", kind="list",
+        entries="integer")
 
 
 @dataclasses.dataclass(frozen=True)

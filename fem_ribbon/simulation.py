@@ -28,6 +28,7 @@ from .results.summary import write_summary
 from .results.plots import plot_observables, write_table
 from .results.xdmf import XDMFWriter
 from .relaxation import relax
+from .sequence import sequence_time, sequenced_start, settle
 from .scene import held_taut, ramp_values, snapshot_fractions
 from .starts import capture_state, from_state, interpolate_from, set_start
 from . import model_choice
@@ -53,6 +54,7 @@ class Simulation:
     steps: list
     files: dict
     start_state: object = None  # starts.State of the (relaxed) start: another run's start
+    stages: tuple = ()  # fem_ribbon.sequence.Stage of each mesh of mesh.sequence
 
 
 @dataclasses.dataclass
@@ -72,6 +74,7 @@ class Run:
     dofs: int
     t_start: float
     start_state: object = None  # starts.State after relax_start
+    stages: tuple = ()  # the coarse meshes of mesh.sequence (fem_ribbon.sequence)
 
 
 def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, initial=None, reuse=None):
@@ -146,6 +149,10 @@ def _warm_start(r):
 def prepare(scene, out, comm, petsc_options, initial, reuse=None):
     """The formulation, its start, the solver and the output writers: (Run, start_info)."""
     t_start = time.perf_counter()
+    stages = ()
+    if scene.mesh.sequence:  # the start solved on coarser meshes first (fem_ribbon.sequence)
+        stages, initial, _ = sequenced_start(scene, comm, petsc_options, initial,
+                                             reuse.stages if reuse is not None else ())
     reused = _reusable(reuse, scene, comm, petsc_options)
     if reused:
         fm, solver, sampler, fields = reused
@@ -176,7 +183,7 @@ def prepare(scene, out, comm, petsc_options, initial, reuse=None):
             files["xdmf"] = str(out / "ribbon.xdmf")
             writer = XDMFWriter(files["xdmf"], fields)
     return Run(scene, fm, solver, sampler, fields, out, writer, files,
-               snapshot_fractions(scene), jit, dofs, t_start), start_info
+               snapshot_fractions(scene), jit, dofs, t_start, stages=tuple(stages)), start_info
 
 
 def _reusable(previous, scene, comm, petsc_options):
@@ -202,7 +209,9 @@ def relax_start(r, actions, start_info):
     fm = r.fm
     values = ramp_values(fm.scene, 0.0)
     fm.set_boundary_values(values)
-    relaxation = relax(fm, r.solver, r.sampler.potential)
+    # from a coarser mesh's equilibrium (mesh.sequence): Newton, relaxing only if it fails
+    settles = start_info.get("sequence_settles", False)
+    relaxation = (settle if settles else relax)(fm, r.solver, r.sampler.potential)
     start_info["relaxation"] = dataclasses.asdict(relaxation)
     if not relaxation.converged:
         failure = SolveFailure("the relaxation of the start did not reach an equilibrium: "
@@ -244,6 +253,9 @@ def write_outputs(r, steps, failure, start_info, continued, estimate=None):
             r.writer.discard_stale()
             files.pop("xdmf", None)
     summary = _summary(scene, fm, r.solver, r.sampler, steps, failure, r.jit, r.dofs, r.t_start)
+    if start_info and "sequence" in start_info:  # the coarse meshes' solves are the answer's too
+        summary["wall_time_s"]["sequence"] = sequence_time(start_info)
+        summary["wall_time_s"]["solve"] += summary["wall_time_s"]["sequence"]
     if estimate is None and steps:
         estimate = model_choice.assess(fm, r.sampler)
     summary["model"] = model_choice.model_record(scene, estimate)
@@ -260,7 +272,8 @@ def write_outputs(r, steps, failure, start_info, continued, estimate=None):
                                 if k in steps[-1].observables}
         log.info(f"fem_ribbon: constrained Hessian: {summary['stability']['negative']} negative of "
                  f"the lowest {len(summary['stability']['lowest_eigenvalues'])} eigenvalues")
-    sim = Simulation(summary, fm, r.solver, r.sampler, r.fields, steps, files, r.start_state)
+    sim = Simulation(summary, fm, r.solver, r.sampler, r.fields, steps, files, r.start_state,
+                     r.stages)
     if r.out:
         _write_files(r, sim, summary, steps)
     if steps:

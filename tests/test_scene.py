@@ -65,7 +65,7 @@ def test_defaults_resolved_and_units():
     assert d["ribbon"]["bending_modulus"] == 1.0
     assert d["mesh"] == {"elements": 64, "degree": 2, "eta_slope": "direct", "strain_penalty": 0.0,
                          "slope_bound": 0.999, 
-                         "refine_at": None, "grading": 1.0, "end_grading": 1.0}
+                         "refine_at": None, "grading": 1.0, "end_grading": 1.0, "sequence": []}
     assert d["start"]["eta"] == 0.0 and d["end"]["eta"] == "natural"
     assert d["solver"]["prefix"] == "ribbon_"
 
