@@ -22,7 +22,6 @@ to benchmarks/results/mobius_reference.json.
 
     .venv/bin/python benchmarks/mobius_reference.py
 """
-import json
 import sys
 import time
 from pathlib import Path
