@@ -181,7 +181,8 @@ class Continuation:
 
     def _factor(self, norm):
         shift = min(norm, ETA_SHIFT_MAX) if np.isfinite(norm) else ETA_SHIFT_MAX
-        self.p.jacobian(max(shift, ETA_SHIFT_FLOOR) if self.p.fm.has_eta else 0.0)
+        fm = self.p.fm
+        self.p.jacobian(max(shift, ETA_SHIFT_FLOOR) if fm.has_eta or fm.angle else 0.0)
 
     def tangent(self, tau_u, tau_t):
         """Unit tangent at the current state, oriented along the previous tangent (τ_u, τ_t)."""

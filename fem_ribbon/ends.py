@@ -94,6 +94,8 @@ class Ends:
                 self._add(f"{name}.q", "q", S0)
             if fm.has_eta and e.eta != "natural":
                 self._add(f"{name}.eta", "eta", S0, value=e.eta)
+            elif fm.angle and e.eta not in (None, "natural"):  # e.g. a closed band's phase
+                self._add(f"{name}.theta", "theta", S0, value=float(np.arctan(e.eta)))
         if self.pinned:
             self._zero_away_from("rho", [self.position(n) for n in self.pinned])
         if fm.seam_eta:

@@ -19,6 +19,12 @@ Unknowns (eq:unknowns), with the reason for each space (degree k ≥ 1, N elemen
   energy and the geodesic constraint omega2 = kappa_g = 0, whose multiplier lam_g = M2 is in
   DG_{k−1} as lambda_g is for the ribbon (the strain map is onto DG_{k−1}³, so one component
   of it is onto DG_{k−1}).
+- mesh.eta_variable = "angle" (Sadowsky's limit only): theta ∈ CG_k, the angle of the
+  generatrix from d1 (eta = tan theta), and mu ∈ DG_{k−1}, with omega1 = mu cos²theta,
+  omega3 = mu sin theta cos theta: developability holds identically and e = (D W/2) mu², which
+  stays regular where the generatrix turns through the tangent (eta = ±inf, cos theta = 0).
+  lam = (lambda_g, lambda_1, lambda_3) ∈ DG_{k−1}³ are the multipliers of omega2 = kappa_g and
+  of the two strain relations; stationarity in omega gives M = (lambda_1, lambda_g, lambda_3).
 - mesh.eta_slope = "tanh" or "bounded" (rectangular Wunderlich ribbons): a slope variable s or
   u ∈ DG_{k−1} and its multiplier, collocated at the Gauss–Lobatto points: fem_ribbon.slope.
 - rho ∈ CG_1², only with pinned ends: point multipliers of the pin conditions (fem_ribbon.ends).
@@ -147,6 +153,7 @@ class Formulation:
         self.comm = comm
         self.is_ribbon = scene.is_ribbon
         self.has_eta = scene.has_eta  # False for 'sadowsky_corrected' (a ribbon without eta)
+        self.angle = scene.has_angle  # theta and mu instead of eta (mesh.eta_variable)
         m = scene.mesh
         self.degree = k = m.degree
         self.length = L = scene.length
@@ -187,6 +194,9 @@ class Formulation:
         fields = [("x", cg(3)), ("q", cg(4)), ("R", dg(3)), ("omega", dg(3)), ("M", dg(3))]
         if self.has_eta:
             fields += [("eta", ufl.FiniteElement("Lagrange", c, k)), ("lam", dg(2))]
+        elif self.angle:
+            fields += [("theta", ufl.FiniteElement("Lagrange", c, k)),
+                       ("mu", ufl.FiniteElement("DG", c, k - 1)), ("lam", dg(3))]
         elif self.is_ribbon:  # sadowsky_corrected: the multiplier of omega2 = kappa_g only
             fields += [("lam_g", ufl.FiniteElement("DG", c, k - 1))]
         fields += self.slope.fields(c, k)  # s (or u) and the multiplier of its constraint
@@ -333,6 +343,8 @@ class Formulation:
 
     def _energy_density(self):
         omega = self.f["omega"]
+        if self.angle:  # Sadowsky's (D W/2) omega1² (1 + eta²)² at omega1 = mu cos²theta
+            return 0.5 * self.stiffness_form() * self.f["mu"] ** 2
         if self.is_ribbon and not self.has_eta:  # sadowsky_corrected: e(omega1, omega3)
             return corrected_sadowsky_density(omega[0], omega[2], self.stiffness_form(), ops.UFL)
         if self.is_ribbon:
@@ -381,11 +393,13 @@ class Formulation:
         convergence, so Newton keeps its quadratic rate where the eta block is regular
         (Yamashita and Fukushima's choice for Levenberg–Marquardt).  The rod has no eta.
         """
-        if not (self.is_ribbon and "eta" in self.index):
+        # theta (mesh.eta_variable = "angle") is as undetermined where mu = 0
+        name = "eta" if "eta" in self.index else "theta"
+        if not (self.is_ribbon and name in self.index):
             return 0
-        trial = ufl.split(ufl.TrialFunction(self.W))[self.index["eta"]]
+        trial = ufl.split(ufl.TrialFunction(self.W))[self.index[name]]
         shift = self.c["solver.eta_shift"] * self.force_scale
-        return shift * trial * self.v["eta"] * self.dx
+        return shift * trial * self.v[name] * self.dx
 
     def _multiplier_shift(self):
         """−mu ∫ lam_trial·lam_test dS: a shift of the block of the constraints' multipliers

@@ -64,6 +64,11 @@ def ribbon_constraints(fm):
     f, omega = fm.f, fm.f["omega"]
     if not fm.is_ribbon:
         return None
+    if fm.angle:  # omega1 = mu cos²theta, omega3 = mu sin theta cos theta (mesh.eta_variable)
+        lam, mu, theta = f["lam"], f["mu"], f["theta"]
+        c, s = ufl.cos(theta), ufl.sin(theta)
+        return (lam[0] * (omega[1] - fm.kappa_g_form) + lam[1] * (omega[0] - mu * c * c)
+                + lam[2] * (omega[2] - mu * s * c)) * fm.dx
     if not fm.has_eta:  # sadowsky_corrected: −lambda_g C_g only
         return f["lam_g"] * (omega[1] - fm.kappa_g_form) * fm.dx
     lam, eta = f["lam"], f["eta"]
@@ -85,6 +90,8 @@ def proximal(fm):
     dist += ufl.dot(f["q"] - a["q"], f["q"] - a["q"])
     if fm.has_eta:
         dist += (f["eta"] - a["eta"]) ** 2
+    if fm.angle:
+        dist += (f["theta"] - a["theta"]) ** 2
     return 0.5 * fm.c["relaxation.viscosity"] * fm.force_scale * dist * fm.dx
 
 

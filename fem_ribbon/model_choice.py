@@ -279,8 +279,8 @@ def energy_change_density(fm):
         w = fm.f["omega"]
         B2, C = fm.c["rod.bending_stiffness"][1], fm.c["rod.twisting_stiffness"]
         return -(0.5 * B2 * w[1] ** 2 + 0.5 * C * w[2] ** 2)
-    if model not in ("sadowsky", "wunderlich"):
-        return None
+    if model not in ("sadowsky", "wunderlich") or fm.angle:
+        return None  # the angle formulation: Wunderlich's eta' = theta'/cos²theta is unbounded
     other = "wunderlich" if model == "sadowsky" else "sadowsky"
     Kr = fm.c["ribbon.natural_curvature"]
     eta = fm.f["eta"]
@@ -303,7 +303,7 @@ def assess(fm, sampler):
         out = {"other_model": "wunderlich", "energy_change": sampler.energy_change(),
                "order": "exact for a planar state: Wunderlich's energy at eta = 0 is the rod's "
                         "bending term; the change is minus the rod's energy out of the plane"}
-    elif scene.model in ("sadowsky", "wunderlich"):
+    elif scene.model in ("sadowsky", "wunderlich") and not fm.angle:
         other = "wunderlich" if scene.model == "sadowsky" else "sadowsky"
         slope = _max_abs_slope(fm)
         ends = {}

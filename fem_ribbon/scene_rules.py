@@ -81,7 +81,10 @@ def _check_ends(s):
                 fail(f"{name}.{key}", f"a free end ({name}.type) cannot have a prescribed "
                                       "displacement or rotation; clamp or pin it")
         eta = e.eta
-        if s.closure.closed and eta not in (None, "natural"):
+        # the angle formulation (mesh.eta_variable) holds theta(0) of a closed band: the gauge
+        # of its slide along itself (theta winds, so every value is met)
+        phase = s.has_angle and name == "start"
+        if s.closure.closed and eta not in (None, "natural") and not phase:
             fail(f"{name}.eta", "a closed ribbon has no end edge: eta is continuous across the seam")
         if eta is None:
             # a held end edge is straight, so it is a generatrix: eta = 0 (Wunderlich).  Sadowsky's
@@ -393,6 +396,44 @@ def _check_scales(s):
     return s
 
 
+# |kappa_g| W up to which the angle formulation's I = W stands for eq:Bounds' V+ − V-: they
+# differ by the relative (1 + eta²)(kappa_g W)²/8, 0.5% at eta = 0 and this bound
+ANGLE_MAX_KAPPA_G_WIDTH = 0.2
+
+
+def _check_angle(s):
+    """mesh.eta_variable = 'angle' only where it is derived: Sadowsky's limit, naturally flat,
+    a constant kappa_g of a narrow annulus (or 0); a held end eta is held as theta, not ramped."""
+    r = s.ribbon
+    if s.model != "sadowsky":
+        fail("mesh.eta_variable", f"'angle' is Sadowsky's limit written on the generatrix "
+             f"angle: needs model = 'sadowsky', got {s.model!r}")
+    if s.is_general_ribbon:
+        fail("mesh.eta_variable", "'angle' needs a constant ribbon.geodesic_curvature and no "
+             "edge offsets (the narrow limit of eq:Bounds)")
+    if abs(r.geodesic_curvature) * r.width > ANGLE_MAX_KAPPA_G_WIDTH:
+        fail("mesh.eta_variable", f"'angle' takes V+ − V- = W, the narrow limit of eq:Bounds: "
+             f"needs |kappa_g| W <= {ANGLE_MAX_KAPPA_G_WIDTH}, got "
+             f"{abs(r.geodesic_curvature) * r.width:g} (ribbon.width, ribbon.geodesic_curvature)")
+    for i, ramp in enumerate(s.ramps):
+        if ramp.parameter not in ("ribbon.geodesic_curvature", "ribbon.width"):
+            continue
+        for key in ("start", "stop"):
+            v = getattr(ramp, key)[0]
+            kw = abs(v * (r.width if ramp.parameter.endswith("curvature")
+                          else r.geodesic_curvature))
+            if kw > ANGLE_MAX_KAPPA_G_WIDTH:
+                fail(f"load.ramp[{i}].{key}", "mesh.eta_variable = 'angle' needs |kappa_g| W "
+                     f"<= {ANGLE_MAX_KAPPA_G_WIDTH} over the path, got {kw:g}")
+    if any(r.natural_curvature):
+        fail("ribbon.natural_curvature", "mesh.eta_variable = 'angle' is for naturally flat "
+             f"ribbons: must be [0, 0, 0], got {list(r.natural_curvature)!r}")
+    for i, ramp in enumerate(s.ramps):
+        if ramp.parameter in ("start.eta", "end.eta"):
+            fail(f"load.ramp[{i}].parameter", "mesh.eta_variable = 'angle' holds an end's "
+                 f"theta = arctan(eta) at its scene value: {ramp.parameter} cannot be ramped")
+
+
 def _check_mesh(s):
     """The strain penalty in range; the slope strategies only where they are derived."""
     _ratio("mesh.strain_penalty", [s.mesh.strain_penalty], 1.0, "beta / stiffness")
@@ -408,6 +449,8 @@ def _check_mesh(s):
         fail("mesh.eta_slope", f"{m.eta_slope!r} needs mesh.degree <= 2 (got {m.degree}): at "
                                "higher degree eta' can cross |eta' W| = 2 between the "
                                "collocation points unseen; use mesh.degree = 2 or 'direct'")
+    if m.eta_variable == "angle":
+        _check_angle(s)
     if m.end_grading != 1.0 and m.refine_at is not None and m.grading != 1.0:
         fail("mesh.end_grading", "grades towards the ends: not with a grading towards "
                                  "mesh.refine_at (set one of mesh.grading, mesh.end_grading to 1)")

@@ -149,6 +149,12 @@ class Mesh:
         "need mesh.degree ≤ 2",
         choices=("direct", "tanh", "bounded"),
         shown_default=f'`"direct"`; `"tanh"` (Wunderlich, mesh.degree ≤ 2) from the `mobius` start of {BAND}')
+    eta_variable: str = param(
+        "slope", "`slope`: the generatrix slope η is the unknown; `angle` (model `sadowsky`, "
+        "naturally flat, constant κg with |κg| W <= 0.2): its angle θ = arctan η and the "
+        "amplitude μ, with ω1 = μ cos²θ, ω3 = μ sinθ cosθ and e = (D W/2) μ², so the "
+        "generatrix may turn through the tangent (η = ±∞)",
+        choices=("slope", "angle"))
     slope_bound: float = param(0.999, "the box of `bounded`", low=0.0, high=1.0, low_open=True,
                                high_open=True)
     strain_penalty: float = param(
@@ -318,8 +324,14 @@ class Scene:
 
     @property
     def has_eta(self):
-        """True for the models with the unknown eta (and the developability constraint)."""
-        return self.model not in NO_ETA_MODELS
+        """True for the models with the unknown eta (and the developability constraint as
+        omega3 = eta omega1); the angle formulation has theta instead."""
+        return self.model not in NO_ETA_MODELS and not self.has_angle
+
+    @property
+    def has_angle(self):
+        """True for Sadowsky's limit written on the generatrix angle (mesh.eta_variable)."""
+        return self.model == "sadowsky" and self.mesh.eta_variable == "angle"
 
     @property
     def length(self):

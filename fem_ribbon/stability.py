@@ -23,7 +23,7 @@ __all__ = ["EIGENVALUES", "PRIMAL_FIELDS", "DENSE_DOFS", "constrained_hessian_ei
            "constrained_hessian_modes", "critical_modes", "is_flat_and_straight", "leave_saddles",
            "stability_record"]
 
-PRIMAL_FIELDS = ("x", "q", "omega", "eta", "s", "u")
+PRIMAL_FIELDS = ("x", "q", "omega", "eta", "theta", "mu", "s", "u")
 EIGENVALUES = 8  # how many of the lowest eigenvalues a stability record keeps
 DENSE_DOFS = 4000  # the dense oracle's practical size: its matrices grow as dofs², its solve as dofs³
 SMALL_DOFS = 300  # below this (serial) "sparse" solves densely: a Krylov subspace would not fit in

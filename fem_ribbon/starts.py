@@ -88,8 +88,14 @@ def set_frame_state(fm, frame, eta=0.0):
     if fm.has_eta:
         fm.space.set(fm.u, "eta", lambda p: np.broadcast_to(eta(p[0]) if callable(eta) else eta,
                                                             p.shape[1:]).copy())
+    elif fm.angle:  # eta = tan theta
+        fm.space.set(fm.u, "theta", lambda p: np.arctan(np.broadcast_to(
+            eta(p[0]) if callable(eta) else eta, p.shape[1:])))
     fm.u.x.scatter_forward()
     project_strains(fm)
+    if fm.angle:  # omega1 = mu cos²theta: the amplitude of the frame's bending
+        fm.space.set(fm.u, "mu", fm.f["omega"][0] / ufl.cos(fm.f["theta"]) ** 2)
+        fm.u.x.scatter_forward()
     fm.slope.project(fm)
     fm.ends.keep_closure_sign(frame)
 

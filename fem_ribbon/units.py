@@ -46,7 +46,8 @@ PROFILE_KEYS = {f"{section}.{name}" for section, (cls, _) in TABLES.items()
 # Unknowns and output fields of the formulation.
 FIELD_DIMENSIONS = {
     "x": LENGTH, "displacement": LENGTH, "R": FORCE, "M": MOMENT, "M2": MOMENT, "M3": MOMENT,
-    "lam": MOMENT, "lam_g": MOMENT, "omega": CURVATURE, "eta_prime": CURVATURE,
+    "lam": MOMENT, "lam_g": MOMENT, "omega": CURVATURE, "mu": CURVATURE,
+    "eta_prime": CURVATURE,
     "energy_density": DENSITY,
 }
 

@@ -209,14 +209,27 @@ if root:
 # ## The overcurved side, alpha < 0
 #
 # For $\alpha < 0$ ($\Omega > 1$) neither the cone nor the flat annulus closes, so the
-# annulus buckles.  This demo does not compute the buckled branches;
-# benchmarks/results/annulus_overcurved.md records why the obvious routes fail.  In short: the
-# flat annulus under a uniform in-plane moment $M_2 = m$ is an equilibrium for every $m$, and
-# with $\eta$ held at 0 its constrained Hessian is singular at $m = (1 - n^2)\,\kappa_g K$
-# ($K = DWc$, $c$ the log factor above): $n = 0$ is the cone's fold, $n = 2, 3$ the lobed modes
-# $\omega_1 \propto \cos(2\pi n S/L)$, $\omega_3 = 0$.  But with $\eta$ free these modes are
-# not the start of a branch: the $\eta$ equation asks $M_3\,\omega_1 = 0$ at $\eta = 0$,
-# and only the cone has $M_3 = 0$.  The lobed branches need $\eta = O(1)$ at vanishing
-# amplitude; in Sadowsky's limit $\eta = \tan\theta$ with $\theta$ winding through
-# $\pi/2$ (rulings along the centre-line), which the annulus's edge functions forbid
-# ($|\eta| < (1 - \kappa_g W/2)/\sqrt{\kappa_g W(1 - \kappa_g W/4)}$, 4/3 here).
+# annulus buckles.  The flat annulus under a uniform in-plane moment $M_2 = m$ is an
+# equilibrium for every $m$; with $\eta$ free its lobed modes need $\eta = O(1)$ at vanishing
+# amplitude, with the generatrices turning through the tangent ($\eta = \pm\infty$), which
+# this scene's edge functions forbid ($|\eta| < 4/3$ at $\kappa_g W = 0.4$;
+# benchmarks/results/annulus_overcurved.md, sections 1-3).
+#
+# A narrow annulus in Sadowsky's limit can have them when it is written on the generatrix
+# angle, `mesh.eta_variable = "angle"` (demos/annulus/annulus_overcurved.toml, $W = 0.05$ m):
+# with $\eta = \tan\theta$,
+#
+# $$\omega_1 = \mu\cos^2\theta,\quad \omega_3 = \mu\sin\theta\cos\theta,\qquad
+#   \frac{D W}{2}\,\frac{(\omega_1^2 + \omega_3^2)^2}{\omega_1^2} = \frac{D W}{2}\,\mu^2 ,$$
+#
+# regular at $\cos\theta = 0$.  Linearised about the flat ring,
+# $\theta' = (\kappa - (m/K)\cos^4\theta)/2$: $\theta$ winds $k\pi$ over $L$ for
+# $m = r_k \kappa K$, $r_2 = -3 - 2\sqrt 3$, and the ring closes at $\alpha = -C a^2$
+# ($a$ = max $\omega_1 L$, $C = 3.90\times 10^{-3}$), with $E = m\alpha$
+# (fem_ribbon.overcurved).  The computed ring at $a = 0.25$ agrees with this to $10^{-4}$ in
+# energy, is two-lobed (a saddle) and unstable (two negative eigenvalues); from larger $a$
+# Newton finds a stable two-lobed saddle with $E \approx 1.58\,\kappa K |\alpha|$ whose
+# strains jump at four points where $\eta$ jumps from $1$ to $-1$ (corners of Sadowsky's
+# non-convex energy).  Mouthuy et al.'s stable saddle at $\Omega > 1$ is this one; their
+# three loops at $\Omega = 3$ are not reached yet (section 4 of the results, and
+# tests/test_annulus_overcurved.py).

@@ -1,0 +1,76 @@
+"""The overcurved narrow annulus in Sadowsky's limit on the generatrix angle
+(mesh.eta_variable = "angle", fem_ribbon.overcurved): the formulation against the slope one,
+its refusals, and the two-lobed ring against the first-order closure analysis."""
+import numpy as np
+import pytest
+
+from fem_ribbon.overcurved import first_order, lobe_count, set_first_order_state
+from fem_ribbon.scene import read_scene_file, scene_from_dict
+from fem_ribbon.schema import SceneError
+from fem_ribbon.simulation import run
+
+from conftest import ROOT
+
+RING = ROOT / "demos" / "annulus" / "annulus_overcurved.toml"
+STRIP = ROOT / "demos" / "twisted_strip" / "twisted_strip.toml"
+
+
+def test_angle_matches_slope_on_a_twisted_strip():
+    """Off the helix (end moved), eta in (0.3, 1.1): both formulations, one equilibrium; their
+    energies differ far less than either's discretization error (h^4 measured)."""
+    d = read_scene_file(STRIP)
+    d["model"] = "sadowsky"
+    d["start"]["eta"] = d["end"]["eta"] = "natural"
+    u = np.array(d["end"]["displacement"])
+    d["load"] = {"steps": 4, "ramp": [{"parameter": "end.displacement", "start": list(u),
+                                       "stop": list(u + np.array([0.1, 0.05, 0.0]))}]}
+    d["mesh"].update(degree=2, elements=32)
+    E = {}
+    for var in ("slope", "angle"):
+        d["mesh"]["eta_variable"] = var
+        sim = run(scene_from_dict(d), None)
+        assert sim.summary["converged"]
+        E[var] = sim.summary["energy"]
+    assert abs(E["angle"] / E["slope"] - 1) < 1e-6, E
+
+
+@pytest.mark.parametrize("change, key", [
+    ({"model": "wunderlich"}, "mesh.eta_variable"),
+    ({"ribbon": {"width": 0.5}}, "mesh.eta_variable"),  # kappa_g W = 0.5 > 0.2
+])
+def test_angle_refused_outside_its_assumptions(change, key):
+    d = read_scene_file(RING)
+    for k, v in change.items():
+        if isinstance(v, dict):
+            d[k].update(v)
+        else:
+            d[k] = v
+    with pytest.raises(SceneError, match=key.replace(".", r"\.")):
+        scene_from_dict(d)
+
+
+def _ring(a):
+    d = read_scene_file(RING)
+    L, W, D = (d["ribbon"][k] for k in ("length", "width", "bending_modulus"))
+    sol = first_order(2, amplitude=a)
+    alpha = -sol["C"] * a ** 2
+    d["ribbon"]["geodesic_curvature"] = (2 * np.pi - alpha) / L
+    d.pop("load"), d.pop("continuation")
+    sim = run(scene_from_dict(d), None, initial=lambda fm: set_first_order_state(fm, 2, a) and {})
+    assert sim.summary["converged"]
+    v = sim.sampler.at(np.linspace(0, L, 480, endpoint=False), names=("x", "q", "omega", "M"))
+    return sim, v, sol, alpha, 2 * np.pi / L * D * W, L
+
+
+def test_first_order_closure_and_energy_of_the_two_winding_ring():
+    """At alpha = −C a² (a = 0.25) the solve stays on the smooth k = 2 ring: M2 = m =
+    (−3 − 2 sqrt 3) kappa K, max omega1 L = a to O(a²), E = m alpha, two lobes, and the two
+    negative eigenvalues of the flat annulus's n = 2 pair at that m."""
+    a = 0.25
+    sim, v, sol, alpha, kK, L = _ring(a)
+    assert abs(sol["r"] - (-3 - 2 * np.sqrt(3))) < 1e-9
+    assert abs(np.mean(v["M"][:, 1]) / kK - sol["r"]) < 1e-3 * abs(sol["r"])
+    assert abs(np.max(np.abs(v["omega"][:, 0])) * L / a - 1) < 0.1  # O(a²): 3% measured
+    assert abs(sim.summary["energy"] / (sol["r"] * kK * alpha) - 1) < 1e-3  # 8e-5 measured
+    assert lobe_count(v["x"])[0] == 2
+    assert sim.summary["stability"]["negative"] == 2
