@@ -35,7 +35,7 @@ def test_angle_matches_slope_on_a_twisted_strip():
 
 
 @pytest.mark.parametrize("change, key", [
-    ({"model": "wunderlich"}, "mesh.eta_variable"),
+    ({"model": "wunderlich", "start": {"eta": "natural"}}, "mesh.eta_variable"),
     ({"ribbon": {"width": 0.5}}, "mesh.eta_variable"),  # kappa_g W = 0.5 > 0.2
 ])
 def test_angle_refused_outside_its_assumptions(change, key):
