@@ -64,7 +64,7 @@ def test_defaults_resolved_and_units():
     d = s.as_dict()
     assert d["ribbon"]["bending_modulus"] == 1.0
     assert d["mesh"] == {"elements": 64, "degree": 2, "eta_slope": "direct", "strain_penalty": 0.0,
-                         "slope_bound": 0.999, 
+                         "slope_bound": 0.999, "eta_variable": "slope",
                          "refine_at": None, "grading": 1.0, "end_grading": 1.0}
     assert d["start"]["eta"] == 0.0 and d["end"]["eta"] == "natural"
     assert d["solver"]["prefix"] == "ribbon_"
