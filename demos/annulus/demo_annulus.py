@@ -233,3 +233,62 @@ if root:
 # non-convex energy).  Mouthuy et al.'s stable saddle at $\Omega > 1$ is this one; their
 # three loops at $\Omega = 3$ are not reached yet (section 4 of the results, and
 # tests/test_annulus_overcurved.py).
+
+# ## The two saddles, computed
+#
+# Both rings at small amplitude, each a single Newton solve at $\alpha = -C a^2$ from the
+# first-order ring: $a = 0.25$ stays on the smooth ring ($\theta$ winds $2\pi$), $a = 1$
+# lands on the stable saddle with four corners.  Drawn: the centre-line and its generatrices
+# $\cos\theta\,d_1 + \sin\theta\,d_3$ (length $4W$), the height stretched to 0.3 of the
+# radius for visibility.
+
+# +
+from fem_ribbon.overcurved import first_order, lobe_count, set_first_order_state
+from fem_ribbon.scene import read_scene_file, scene_from_dict
+
+over = read_scene_file(here / "annulus_overcurved.toml")
+over.pop("load"), over.pop("continuation")
+Lo, Wo = over["ribbon"]["length"], over["ribbon"]["width"]
+kK = 2 * np.pi / Lo * over["ribbon"]["bending_modulus"] * Wo  # kappa K of the narrow ring
+rings = {}
+for a in (0.25, 1.0):
+    first = first_order(2, amplitude=a)
+    alpha_a = -first["C"] * a ** 2
+    over["ribbon"]["geodesic_curvature"] = (2 * np.pi - alpha_a) / Lo
+    s = run(scene_from_dict(over), None,
+            initial=lambda fm, a=a: set_first_order_state(fm, 2, a) and {})
+    v = s.sampler.at(np.linspace(0.0, Lo, 480, endpoint=False),
+                     names=("x", "q", "omega", "theta", "M"))
+    rings[a] = dict(alpha=alpha_a, E=s.summary["energy"], E1=first["r"] * kK * alpha_a,
+                    m=float(np.mean(v["M"][:, 1]) / kK), lobes=lobe_count(v["x"])[0],
+                    negative=s.summary["stability"]["negative"], v=v)
+    say(f"a = {a}: alpha = {alpha_a:.3e}, E = {rings[a]['E']:.5e} J (first order "
+        f"{rings[a]['E1']:.5e}), M2/(kappa K) = {rings[a]['m']:.4f}, lobes {rings[a]['lobes']}, "
+        f"negative eigenvalues {rings[a]['negative']}")
+smooth, cornered = rings[0.25], rings[1.0]
+assert abs(smooth["E"] / smooth["E1"] - 1) < 1e-3 and abs(smooth["m"] + 3 + 2 * np.sqrt(3)) < 1e-2
+assert smooth["lobes"] == cornered["lobes"] == 2
+assert smooth["negative"] == 2 and cornered["negative"] == 0 and cornered["E"] < cornered["E1"]
+
+if root:
+    fig = plt.figure(figsize=(9, 4))
+    for j, (a, ring_) in enumerate(rings.items()):
+        ax = fig.add_subplot(1, 2, j + 1, projection="3d")
+        v = ring_["v"]
+        x, th = v["x"], v["theta"][:, 0]
+        g = np.cos(th)[:, None] * v["d1"] + np.sin(th)[:, None] * v["d3"]
+        h = x[:, 2] - x[:, 2].mean()  # the height, drawn up to 0.3 of the radius
+        xs = x.copy()
+        xs[:, 2] = h * 0.3 * Lo / (2 * np.pi) / np.max(np.abs(h))
+        for i in range(0, len(x), 6):
+            seg = np.array([xs[i] - 2 * Wo * g[i], xs[i] + 2 * Wo * g[i]])
+            ax.plot(*seg.T, color="0.5", lw=0.6)
+        ax.plot(*xs.T, "k-", lw=1)
+        ax.set_title(f"a = {a}: E = {ring_['E']:.2e} J, {ring_['negative']} negative",
+                     fontsize=9)
+        ax.set_box_aspect((1, 1, 0.4))
+        ax.set_axis_off()
+    fig.tight_layout()
+    fig.savefig(out / "overcurved_saddles.png", dpi=120)
+    print("files: overcurved_saddles.png")
+# -
