@@ -286,7 +286,8 @@ if root:
         ax.plot(*xs.T, "k-", lw=1)
         ax.set_title(f"a = {a}: E = {ring_['E']:.2e} J, {ring_['negative']} negative",
                      fontsize=9)
-        ax.set_box_aspect((1, 1, 0.4))
+        ax.set_box_aspect(tuple(np.ptp(xs, axis=0)))  # true proportions (height stretched)
+        ax.view_init(elev=35, azim=-60)
         ax.set_axis_off()
     fig.tight_layout()
     fig.savefig(out / "overcurved_saddles.png", dpi=120)
