@@ -40,7 +40,7 @@ def _frame_ode(S, y, a, kappa, sol):
     return 0.5 * np.array(kin.qmul(tuple(y), spin))
 
 
-def first_order(k, theta0=0.0, amplitude=1.0, n=2000):
+def first_order(k, theta0=0.0, amplitude=1.0):
     """The k-winding solution (L = 1, kappa = 2 pi, max omega1 = a): {r, m, theta(S),
     log_factor(S), C, winding} with C from the closure defect of the frame at `amplitude`
     (alpha = −C a² at small a)."""
@@ -54,7 +54,11 @@ def first_order(k, theta0=0.0, amplitude=1.0, n=2000):
     S = np.linspace(0.0, 1.0, 20001)
     th, lg = sol.sol(S)
     shift = -np.log(np.max(np.cos(th) ** 4 * np.exp(lg)))
-    profile = lambda S: sol.sol(S) + np.array([0.0, shift]).reshape((2,) + np.shape(S)[:0] + (1,) * np.ndim(S))
+
+    def profile(S):
+        """(theta, log of omega1/(a cos⁴theta)) at S."""
+        th, lg = sol.sol(S)
+        return th, lg + shift
     q = solve_ivp(_frame_ode, (0.0, 1.0), [1.0, 0.0, 0.0, 0.0], rtol=1e-12, atol=1e-12,
                   args=(amplitude, kappa, profile)).y[:, -1]
     # the end frame is the start's turned about the normal E2 by 2 pi + delta (to O(a³)):
@@ -68,7 +72,8 @@ def first_order(k, theta0=0.0, amplitude=1.0, n=2000):
 def set_first_order_state(fm, k, a, theta0=0.0):
     """Write the k-winding first-order ring of amplitude a [1/L] into fm (a closed, clamped,
     dimensionless Sadowsky annulus with mesh.eta_variable = "angle"): frame, x, strains, theta,
-    mu and the multipliers M, lam (R = 0, which is O(a²))."""
+    mu and the multipliers M, lam (R = 0, which is O(a²)).  theta(0) = theta0: a scene that
+    holds start.eta (the slide gauge) should hold it at tan(theta0)."""
     from .starts import set_frame_state
     if not (fm.angle and fm.closed):
         raise ValueError("set_first_order_state needs a closed ribbon with mesh.eta_variable "

@@ -74,3 +74,13 @@ def test_first_order_closure_and_energy_of_the_two_winding_ring():
     assert abs(sim.summary["energy"] / (sol["r"] * kK * alpha) - 1) < 1e-3  # 8e-5 measured
     assert lobe_count(v["x"])[0] == 2
     assert sim.summary["stability"]["negative"] == 2
+
+
+def test_first_order_windings_and_quadratic_closure():
+    """theta winds k pi; the closure defect is quadratic in a (alpha/a² the same at a and 2a);
+    k = 3 needs a larger |m| than k = 2."""
+    two, two_b, three = first_order(2, amplitude=0.01), first_order(2, amplitude=0.02), \
+        first_order(3, amplitude=0.01)
+    assert abs(two["winding"] - 2) < 1e-9 and abs(three["winding"] - 3) < 1e-9
+    assert abs(two_b["C"] / two["C"] - 1) < 1e-4 and two["C"] > 0 and three["C"] > 0
+    assert three["r"] < two["r"] < -3
