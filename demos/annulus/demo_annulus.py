@@ -209,14 +209,87 @@ if root:
 # ## The overcurved side, alpha < 0
 #
 # For $\alpha < 0$ ($\Omega > 1$) neither the cone nor the flat annulus closes, so the
-# annulus buckles.  This demo does not compute the buckled branches;
-# benchmarks/results/annulus_overcurved.md records why the obvious routes fail.  In short: the
-# flat annulus under a uniform in-plane moment $M_2 = m$ is an equilibrium for every $m$, and
-# with $\eta$ held at 0 its constrained Hessian is singular at $m = (1 - n^2)\,\kappa_g K$
-# ($K = DWc$, $c$ the log factor above): $n = 0$ is the cone's fold, $n = 2, 3$ the lobed modes
-# $\omega_1 \propto \cos(2\pi n S/L)$, $\omega_3 = 0$.  But with $\eta$ free these modes are
-# not the start of a branch: the $\eta$ equation asks $M_3\,\omega_1 = 0$ at $\eta = 0$,
-# and only the cone has $M_3 = 0$.  The lobed branches need $\eta = O(1)$ at vanishing
-# amplitude; in Sadowsky's limit $\eta = \tan\theta$ with $\theta$ winding through
-# $\pi/2$ (rulings along the centre-line), which the annulus's edge functions forbid
-# ($|\eta| < (1 - \kappa_g W/2)/\sqrt{\kappa_g W(1 - \kappa_g W/4)}$, 4/3 here).
+# annulus buckles.  The flat annulus under a uniform in-plane moment $M_2 = m$ is an
+# equilibrium for every $m$; with $\eta$ free its lobed modes need $\eta = O(1)$ at vanishing
+# amplitude, with the generatrices turning through the tangent ($\eta = \pm\infty$), which
+# this scene's edge functions forbid ($|\eta| < 4/3$ at $\kappa_g W = 0.4$;
+# benchmarks/results/annulus_overcurved.md, sections 1-3).
+#
+# A narrow annulus in Sadowsky's limit can have them when it is written on the generatrix
+# angle, `mesh.eta_variable = "angle"` (demos/annulus/annulus_overcurved.toml, $W = 0.05$ m):
+# with $\eta = \tan\theta$,
+#
+# $$\omega_1 = \mu\cos^2\theta,\quad \omega_3 = \mu\sin\theta\cos\theta,\qquad
+#   \frac{D W}{2}\,\frac{(\omega_1^2 + \omega_3^2)^2}{\omega_1^2} = \frac{D W}{2}\,\mu^2 ,$$
+#
+# regular at $\cos\theta = 0$.  Linearised about the flat ring,
+# $\theta' = (\kappa - (m/K)\cos^4\theta)/2$: $\theta$ winds $k\pi$ over $L$ for
+# $m = r_k \kappa K$, $r_2 = -3 - 2\sqrt 3$, and the ring closes at $\alpha = -C a^2$
+# ($a$ = max $\omega_1 L$, $C = 3.90\times 10^{-3}$), with $E = m\alpha$
+# (fem_ribbon.overcurved).  The computed ring at $a = 0.25$ agrees with this to $10^{-4}$ in
+# energy, is two-lobed (a saddle) and unstable (two negative eigenvalues); from larger $a$
+# Newton finds a stable two-lobed saddle with $E \approx 1.58\,\kappa K |\alpha|$ whose
+# strains jump at four points where $\eta$ jumps from $1$ to $-1$ (corners of Sadowsky's
+# non-convex energy).  Mouthuy et al.'s stable saddle at $\Omega > 1$ is this one; their
+# three loops at $\Omega = 3$ are not reached yet (section 4 of the results, and
+# tests/test_annulus_overcurved.py).
+
+# ## The two saddles, computed
+#
+# Both rings at small amplitude, each a single Newton solve at $\alpha = -C a^2$ from the
+# first-order ring: $a = 0.25$ stays on the smooth ring ($\theta$ winds $2\pi$), $a = 1$
+# lands on the stable saddle with four corners.  Drawn: the centre-line and its generatrices
+# $\cos\theta\,d_1 + \sin\theta\,d_3$ (length $4W$), the height stretched to 0.3 of the
+# radius for visibility.
+
+# +
+from fem_ribbon.overcurved import first_order, lobe_count, set_first_order_state
+from fem_ribbon.scene import read_scene_file, scene_from_dict
+
+over = read_scene_file(here / "annulus_overcurved.toml")
+over.pop("load"), over.pop("continuation")
+Lo, Wo = over["ribbon"]["length"], over["ribbon"]["width"]
+kK = 2 * np.pi / Lo * over["ribbon"]["bending_modulus"] * Wo  # kappa K of the narrow ring
+rings = {}
+for a in (0.25, 1.0):
+    first = first_order(2, amplitude=a)
+    alpha_a = -first["C"] * a ** 2
+    over["ribbon"]["geodesic_curvature"] = (2 * np.pi - alpha_a) / Lo
+    s = run(scene_from_dict(over), None,
+            initial=lambda fm, a=a: set_first_order_state(fm, 2, a) and {})
+    v = s.sampler.at(np.linspace(0.0, Lo, 480, endpoint=False),
+                     names=("x", "q", "omega", "theta", "M"))
+    rings[a] = dict(alpha=alpha_a, E=s.summary["energy"], E1=first["r"] * kK * alpha_a,
+                    m=float(np.mean(v["M"][:, 1]) / kK), lobes=lobe_count(v["x"])[0],
+                    negative=s.summary["stability"]["negative"], v=v)
+    say(f"a = {a}: alpha = {alpha_a:.3e}, E = {rings[a]['E']:.5e} J (first order "
+        f"{rings[a]['E1']:.5e}), M2/(kappa K) = {rings[a]['m']:.4f}, lobes {rings[a]['lobes']}, "
+        f"negative eigenvalues {rings[a]['negative']}")
+smooth, cornered = rings[0.25], rings[1.0]
+assert abs(smooth["E"] / smooth["E1"] - 1) < 1e-3 and abs(smooth["m"] + 3 + 2 * np.sqrt(3)) < 1e-2
+assert smooth["lobes"] == cornered["lobes"] == 2
+assert smooth["negative"] == 2 and cornered["negative"] == 0 and cornered["E"] < cornered["E1"]
+
+if root:
+    fig = plt.figure(figsize=(9, 4))
+    for j, (a, ring_) in enumerate(rings.items()):
+        ax = fig.add_subplot(1, 2, j + 1, projection="3d")
+        v = ring_["v"]
+        x, th = v["x"], v["theta"][:, 0]
+        g = np.cos(th)[:, None] * v["d1"] + np.sin(th)[:, None] * v["d3"]
+        h = x[:, 2] - x[:, 2].mean()  # the height, drawn up to 0.3 of the radius
+        xs = x.copy()
+        xs[:, 2] = h * 0.3 * Lo / (2 * np.pi) / np.max(np.abs(h))
+        for i in range(0, len(x), 6):
+            seg = np.array([xs[i] - 2 * Wo * g[i], xs[i] + 2 * Wo * g[i]])
+            ax.plot(*seg.T, color="0.5", lw=0.6)
+        ax.plot(*xs.T, "k-", lw=1)
+        ax.set_title(f"a = {a}: E = {ring_['E']:.2e} J, {ring_['negative']} negative",
+                     fontsize=9)
+        ax.set_box_aspect(tuple(np.ptp(xs, axis=0)))  # true proportions (height stretched)
+        ax.view_init(elev=35, azim=-60)
+        ax.set_axis_off()
+    fig.tight_layout()
+    fig.savefig(out / "overcurved_saddles.png", dpi=120)
+    print("files: overcurved_saddles.png")
+# -
