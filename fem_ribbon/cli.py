@@ -189,6 +189,9 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     ours, petsc = _split_petsc(argv)
     args = _parser().parse_args(ours)
+    if args.command != "keys":  # before anything imports mpi4py.MPI or ufl (fem_ribbon.startup)
+        from . import startup
+        startup.start()
     from .scene import SceneError, load_scene, markdown_table
     if args.command == "keys":
         print(markdown_table(), end="")

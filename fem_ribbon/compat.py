@@ -4,7 +4,12 @@ Written for dolfinx 0.5.2 (Debian 12); each helper falls back to the newer spell
 old one is missing, so the rest of the package never checks a version.
 """
 import contextlib
+import functools
+import importlib.machinery
+import importlib.util
+import inspect
 import logging
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +19,7 @@ from mpi4py import MPI
 import dolfinx
 import dolfinx.fem
 import dolfinx.jit
+import ffcx.codegeneration.jit
 import dolfinx.fem.petsc
 import dolfinx.geometry
 import dolfinx.io
@@ -25,7 +31,7 @@ __all__ = [
     "create_matrix", "XDMFFile", "eval_at_points", "bounding_box_tree", "ufl_cell",
     "dolfinx_version", "is_discontinuous", "JIT_COMPILE_ARGS", "configure_jit", "jit_options",
     "jit_guard", "form", "expression", "function_space", "vector_function_space",
-    "coordinate_element", "settle_coordinate_element",
+    "coordinate_element", "settle_coordinate_element", "load_cached_modules_by_name",
 ]
 
 dolfinx_version = dolfinx.__version__
@@ -100,6 +106,62 @@ def configure_jit():
 configure_jit()
 
 
+def _by_name(get_cached_module):
+    """ffcx's get_cached_module, loading the module of a finished compilation by its file name.
+
+    ffcx 0.5 finds a cached module with a fresh importlib FileFinder on the cache directory,
+    which lists the whole directory for every form, expression and element: on a cache that
+    holds thousands of modules most of a warm run's JIT time.  A finished compilation has its
+    marker (<name>.c.cached, written by ffcx after the module) and its extension module
+    <name><suffix>, the first of importlib's EXTENSION_SUFFIXES the finder would take; that
+    file is loaded as the finder would load it, without a lock.  Otherwise (no marker yet:
+    compile, or wait for another process that compiles) the lookup takes jit_guard's lock,
+    looks again (the other process may have finished meanwhile), and leaves the rest to
+    ffcx's own code.
+    """
+    @functools.wraps(get_cached_module)
+    def lookup(module_name, object_names, cache_dir, timeout):
+        found = _load_ready(Path(cache_dir), module_name, object_names)
+        lock = getattr(_guards, "lock", None)
+        if found is None and lock is not None:  # compile, or wait for who compiles: locked
+            lock.acquire()
+            found = _load_ready(Path(cache_dir), module_name, object_names)
+        return found or get_cached_module(module_name, object_names, cache_dir, timeout)
+    lookup.ffcx_lookup = get_cached_module
+    return lookup
+
+
+def _load_ready(cache, module_name, object_names):
+    """(objects, module) of a finished compilation in the cache, or None."""
+    if not cache.joinpath(module_name + ".c.cached").is_file():
+        return None
+    for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+        path = cache / (module_name + suffix)
+        if path.is_file():
+            loader = importlib.machinery.ExtensionFileLoader(module_name, str(path))
+            spec = importlib.util.spec_from_file_location(module_name, path, loader=loader)
+            module = importlib.util.module_from_spec(spec)
+            loader.exec_module(module)
+            return [getattr(module.lib, name) for name in object_names], module
+    return None
+
+
+def load_cached_modules_by_name():
+    """Make ffcx load cached JIT modules by file name (_by_name; idempotent).  Only for an ffcx
+    whose get_cached_module has 0.5's arguments; another one keeps its own lookup."""
+    jit = ffcx.codegeneration.jit
+    current = getattr(jit, "get_cached_module", None)
+    if current is None or hasattr(current, "ffcx_lookup"):
+        return
+    if list(inspect.signature(current).parameters) != ["module_name", "object_names",
+                                                       "cache_dir", "timeout"]:
+        return  # pragma: no cover - another ffcx
+    jit.get_cached_module = _by_name(current)
+
+
+load_cached_modules_by_name()
+
+
 def jit_options():
     """The JIT options every compilation uses now (defaults < user < local files)."""
     get = getattr(dolfinx.jit, "get_parameters", None) or getattr(dolfinx.jit, "get_options")
@@ -112,29 +174,55 @@ except ImportError:  # pragma: no cover - not POSIX: no lock (dolfinx's timeout 
     fcntl = None
 
 
+class _CacheLock:
+    """The exclusive lock on the JIT cache directory, taken on first need, held until release."""
+
+    def __init__(self):
+        self.file = None
+
+    def acquire(self):
+        if self.file is None:
+            cache = Path(jit_options()["cache_dir"])
+            cache.mkdir(parents=True, exist_ok=True)
+            self.file = open(cache / "fem_ribbon-jit.lock", "a")
+            fcntl.flock(self.file, fcntl.LOCK_EX)
+
+    def release(self):
+        if self.file is not None:
+            fcntl.flock(self.file, fcntl.LOCK_UN)
+            self.file.close()
+            self.file = None
+
+
+_guards = threading.local()  # the _CacheLock of the jit_guard this thread is in, if any
+
+
 @contextlib.contextmanager
 def jit_guard(comm):
-    """Hold an exclusive lock on the JIT cache while rank 0 of `comm` compiles or loads.
+    """Hold an exclusive lock on the JIT cache while rank 0 of `comm` compiles.
 
     A process that finds a module another one is compiling waits for it with dolfinx's
     timeout (10 s) and then fails: two processes on an empty cache (a sweep's ranks, each on
     its own communicator, or two runs at once) compiling the same large form.  Under the lock
-    the second waits for the first without a timeout, then loads its module.  Only rank 0 of
-    `comm` locks: dolfinx itself compiles on rank 0 alone while the others wait for it in a
-    collective, and they must not block on the lock meanwhile.  The lock is released when its
-    holder exits, however it exits.
+    the second waits for the first without a timeout, then loads its module.  The lock is
+    taken by the cache lookup (_by_name) when a module is not ready in the cache, and then
+    held to the end of the guarded call: loading a finished module needs no lock, so a warm
+    run never waits for another process's compilation.  Only rank 0 of `comm` locks: dolfinx
+    itself compiles on rank 0 alone while the others wait for it in a collective, and they
+    must not block on the lock meanwhile.  The lock is released when its holder exits,
+    however it exits.
     """
     if fcntl is None or comm.rank != 0:
         yield
         return
-    cache = Path(jit_options()["cache_dir"])
-    cache.mkdir(parents=True, exist_ok=True)
-    with open(cache / "fem_ribbon-jit.lock", "a") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(lock, fcntl.LOCK_UN)
+    outer = getattr(_guards, "lock", None)
+    _guards.lock = lock = outer or _CacheLock()
+    try:
+        yield
+    finally:
+        _guards.lock = outer
+        if outer is None:
+            lock.release()
 
 
 def coordinate_element(cell, degree=1):

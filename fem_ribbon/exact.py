@@ -1,7 +1,6 @@
 """Closed-form solutions used as independent truth: the planar elastica, uniform helices and
 the out-of-plane buckling threshold of a naturally curved ring."""
 import numpy as np
-from scipy.special import ellipe, ellipk, elliprd, elliprf
 
 from . import kinematics as kin
 
@@ -14,6 +13,7 @@ def elastica_pinned(alpha):
 
     With k = sin(alpha/2): P/P_E = (2K(k)/π)², Δ/L = 2(1 − E(k)/K(k)), w_mid/L = k/K(k).
     """
+    from scipy.special import ellipe, ellipk  # here: only runs that use it import scipy
     k = np.sin(0.5 * np.abs(alpha))
     m = k**2  # scipy's parameter m = k²
     K, E = ellipk(m), ellipe(m)
@@ -31,6 +31,7 @@ def _cantilever_moduli(alpha):
 def _cantilever_tip_angle(load):
     """θ(L) in (0, π/2) from load = 2 s² R_F(t, 1, ρ)² by brentq."""
     from scipy.optimize import brentq  # here: importing scipy.optimize costs every run
+    from scipy.special import elliprf
 
     def residual(alpha):
         _, rho, t, s = _cantilever_moduli(alpha)
@@ -61,6 +62,7 @@ def elastica_cantilever(load):
     if load == 0.0:
         return {"tip_x_over_L": 1.0, "tip_z_over_L": 0.0, "tip_angle": 0.0,
                 "energy_normalized": 0.0, "root_moment_normalized": 1.0}
+    from scipy.special import elliprd
     alpha = _cantilever_tip_angle(load)
     sigma, rho, t, s = _cantilever_moduli(alpha)
     root = np.sqrt(load)

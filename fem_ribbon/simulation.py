@@ -175,6 +175,9 @@ def prepare(scene, out, comm, petsc_options, initial, reuse=None):
         if scene.output.xdmf and scene.continuation.method != "arclength":
             files["xdmf"] = str(out / "ribbon.xdmf")
             writer = XDMFWriter(files["xdmf"], fields)
+        if scene.output.picture and comm.rank == 0:  # VTK's import runs beside the solve
+            from .results.render_process import start_renderer
+            start_renderer()
     return Run(scene, fm, solver, sampler, fields, out, writer, files,
                snapshot_fractions(scene), jit, dofs, t_start), start_info
 

@@ -13,7 +13,6 @@ import logging
 import weakref
 
 import numpy as np
-import scipy.linalg
 
 from . import compat
 
@@ -93,6 +92,7 @@ def _dense_modes(solver, count, vectors, hold, metric):
     # only the combinations N of multiplier rows that C = J[mult, mult] leaves free constrain
     # the primal dofs (B x + C y = 0 is solvable for y iff Nᵀ B x = 0, N a basis of ker C)
     C = J[np.ix_(multipliers, multipliers)]
+    import scipy.linalg  # here: a run without the dense check does not import it
     if np.any(C):
         B = scipy.linalg.null_space(0.5 * (C + C.T), rcond=1e-10).T @ B
     Z = scipy.linalg.null_space(B, rcond=1e-10)

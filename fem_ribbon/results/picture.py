@@ -424,7 +424,8 @@ def _draw_panel(plotter, pv, scene, clim, title, panel_size, constant=None) -> N
 def _principal_axes(points: np.ndarray) -> np.ndarray:
     """Rows: the unit principal axes of a point cloud (largest extent first)."""
     centred = points - points.mean(axis=0)
-    return np.linalg.svd(centred, full_matrices=True)[2]
+    # the axes are Vt (3 x 3) alone: full_matrices=False spares the n x n U of the points
+    return np.linalg.svd(centred, full_matrices=False)[2]
 
 
 def _view_axes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

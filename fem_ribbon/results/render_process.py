@@ -5,7 +5,7 @@ scalar bar's std::regex aborts.  A child process that never imports dolfinx avoi
 child is started once and kept (it serves one picture per request line on its stdin), because
 starting VTK's first render window costs more than a render itself; a child that died is
 started again for the next picture.
-Usage (internal): python -m fem_ribbon.results.render_process --serve
+Usage (internal): python -m fem_ribbon.results.render_process --serve [--warm]
 """
 import atexit
 import json
@@ -18,24 +18,33 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["render_ribbon_in_subprocess", "finish_pictures", "close_renderer"]
+__all__ = ["render_ribbon_in_subprocess", "finish_pictures", "close_renderer", "start_renderer"]
 
 _ARRAYS = ("x", "d1", "d3", "eta", "V_minus", "V_plus", "scalars")
 TIMEOUT = 300.0  # [s] for one picture
 _child = None
 
 
-def _renderer():
-    """The running child process, started on first use."""
+def _renderer(warm=False):
+    """The running child process, started on first use (`warm`: see start_renderer)."""
     global _child
     if _child is None or _child.poll() is not None:
         # its stderr (VTK's warnings) goes to a file: a pipe nobody reads would fill and block it
         log = tempfile.TemporaryFile(mode="w+")
         _child = subprocess.Popen([sys.executable, "-m", "fem_ribbon.results.render_process",
-                                   "--serve"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                   "--serve"] + (["--warm"] if warm else []),
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                   stderr=log, text=True, bufsize=1)
         _child.log = log
     return _child
+
+
+def start_renderer():
+    """Start the child now (if it is not running), for a picture asked for later: while the
+    caller computes, it imports VTK and renders a tiny picture of its own (VTK's first render
+    in a process sets up the render window and its shaders, which costs more than a render
+    itself), so the first real picture costs what a later one does."""
+    _renderer(warm=True)
 
 
 def close_renderer():
@@ -121,11 +130,29 @@ def finish_pictures():
     return errors
 
 
-def _serve():
-    """Answer each request line {npz, png, options} with {"ok": png} or {"error": text}."""
+def _warm_up(render_ribbon):
+    """Render a tiny strip into a temporary file (start_renderer); a failure is left for the
+    first real picture to report."""
+    S = np.linspace(0.0, 1.0, 3)
+    along, across = np.tile([1.0, 0.0, 0.0], (3, 1)), np.tile([0.0, 1.0, 0.0], (3, 1))
+    x = np.stack([S, 0.0 * S, 0.1 * S * (1.0 - S)], axis=1)
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            render_ribbon(Path(tmp) / "warm.png", x, across, along, 0.0 * S, -0.1 + 0.0 * S,
+                          0.1 + 0.0 * S, scalars=S, scalars_name="warm-up", title="warm-up",
+                          window_size=(64, 48))
+        except Exception:  # noqa: BLE001 - e.g. no pyvista: the real request answers with it
+            pass
+
+
+def _serve(warm=False):
+    """Answer each request line {npz, png, options} with {"ok": png} or {"error": text}; with
+    `warm`, render a tiny picture first (start_renderer)."""
     replies = os.fdopen(os.dup(1), "w")
     os.dup2(2, 1)  # whatever VTK prints goes to stderr, not into the replies
     from .picture import render_ribbon
+    if warm:
+        _warm_up(render_ribbon)
     for line in sys.stdin:
         try:
             job = json.loads(line)
@@ -139,6 +166,6 @@ def _serve():
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] != ["--serve"]:
-        sys.exit("usage: python -m fem_ribbon.results.render_process --serve")
-    _serve()
+    if sys.argv[1:] not in (["--serve"], ["--serve", "--warm"]):
+        sys.exit("usage: python -m fem_ribbon.results.render_process --serve [--warm]")
+    _serve(warm=sys.argv[2:] == ["--warm"])
