@@ -15,9 +15,10 @@ average before each run is recorded: the machine may be shared):
   called inside it; "exclusive" subtracts them.  The interpreter's start and exit are the
   process wall time minus the child's own clock.
 
-`--tree DIR` measures another checkout (e.g. `git worktree add /tmp/before <commit>`) with this
-script, `--label NAME` stores the result under that name (default "after"), so the file keeps
-a before and an after.  Run from the repository root: `python benchmarks/process_time.py`.
+`--before DIR` measures another checkout too (e.g. `git worktree add /tmp/before <commit>`),
+with this script, run by run alternated with this one, stored as "before" beside "after"
+(`--label`).  The JIT cache is the user's (warm: each tree runs once first).  Run from the
+repository root: `python benchmarks/process_time.py --before /tmp/before`.
 """
 import argparse
 import json
@@ -83,18 +84,25 @@ def _command(off):
         [a for s in SETS + (OFF if off else []) for a in ("--set", s)]
 
 
-def _env(tree):
-    return dict(os.environ, PYTHONPATH=str(tree))
+def _env(tree, pyc=None):
+    """The environment of a run of `tree`; `pyc`, a directory: bytecode cached there
+    (PYTHONPYCACHEPREFIX), as an installed package has it, whatever PYTHONDONTWRITEBYTECODE
+    this shell sets."""
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    if pyc is not None:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = str(pyc)
+    return env
 
 
-def _timed(tree, args, out=None):
+def _timed(tree, args, out=None, pyc=None):
     """One process from outside: (wall s, user s, sys s, load average before)."""
     load = _load()
     if out is not None:
         args = [str(out) if a == "OUT" else a for a in args]
     before = os.times()
     t0 = time.perf_counter()
-    subprocess.run([sys.executable] + args, cwd=tree, env=_env(tree), check=True,
+    subprocess.run([sys.executable] + args, cwd=tree, env=_env(tree, pyc), check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
     after = os.times()
@@ -125,31 +133,45 @@ def _stages_once(tree, off):
     return data
 
 
-def measure(tree, repeats):
-    """Every measurement of one tree, the minimum of `repeats` runs each."""
-    tree = Path(tree).resolve()
-    rec = {"tree": str(tree), "repeats": repeats}
-    floors = {"python -c pass": ["-c", "pass"],
-              "python -c 'import mpi4py.MPI'": ["-c", "import mpi4py.MPI"],
-              "python -c 'import dolfinx'": ["-c", "import dolfinx"]}
-    runs = {}
+FLOORS = {"python -c pass": ["-c", "pass"],
+          "python -c 'import mpi4py.MPI'": ["-c", "import mpi4py.MPI"],
+          "python -c 'import dolfinx'": ["-c", "import dolfinx"]}
+RUNS = (("run, outputs off", True, False), ("run, picture + XDMF", False, False),
+        ("run, outputs off, bytecode cached", True, True))
+
+
+def measure(trees, repeats):
+    """Every measurement of each tree {label: path}, the minimum of `repeats` runs each; the
+    trees alternate run by run, so a change of the machine's load touches each alike."""
+    trees = {label: Path(t).resolve() for label, t in trees.items()}
+    recs = {label: {"tree": str(t), "repeats": repeats, "runs": {}} for label, t in trees.items()}
     with tempfile.TemporaryDirectory() as tmp:
-        _timed(tree, _command(False), Path(tmp) / "warm")  # fill the JIT cache (and renderer's)
-        for _ in range(repeats):  # alternated, so a change of load touches each alike
-            for name, args in floors.items():
-                runs.setdefault(name, []).append(_timed(tree, args))
-            for off, name in ((True, "run, outputs off"), (False, "run, picture + XDMF")):
-                out = Path(tmp) / f"out{len(runs.get(name, []))}"
-                runs.setdefault(name, []).append(_timed(tree, _command(off), out))
-                if off:
-                    rec.setdefault("energies", _energies(out / "summary.json"))
-    rec["processes"] = {name: {"min_wall_s": min(r["wall_s"] for r in rs),
-                               "min_user_s": min(r["user_s"] for r in rs), "runs": rs}
-                        for name, rs in runs.items()}
-    for off, name in ((True, "stages, outputs off"), (False, "stages, picture + XDMF")):
-        samples = [_stages_once(tree, off) for _ in range(repeats)]
-        rec[name] = _min_stages(samples)
-    return rec
+        for label, tree in trees.items():  # fill the JIT cache and the bytecode caches
+            pyc = Path(tmp) / f"pyc_{label}"
+            _timed(tree, _command(False), Path(tmp) / "warm", pyc)
+            _timed(tree, _command(True), Path(tmp) / "warm", pyc)
+        for i in range(repeats):
+            for label, tree in trees.items():
+                runs = recs[label]["runs"]
+                for name, args in FLOORS.items():
+                    runs.setdefault(name, []).append(_timed(tree, args))
+                for name, off, cached in RUNS:
+                    out = Path(tmp) / f"{label}_{i}_{len(runs.get(name, []))}"
+                    pyc = Path(tmp) / f"pyc_{label}" if cached else None
+                    runs.setdefault(name, []).append(_timed(tree, _command(off), out, pyc))
+                    if off:
+                        recs[label].setdefault("energies", _energies(out / "summary.json"))
+        for i in range(repeats):
+            for label, tree in trees.items():
+                for off, name in ((True, "stages, outputs off"), (False, "stages, picture + XDMF")):
+                    recs[label].setdefault(name, []).append(_stages_once(tree, off))
+    for rec in recs.values():
+        rec["processes"] = {name: {"min_wall_s": min(r["wall_s"] for r in rs),
+                                   "min_user_s": min(r["user_s"] for r in rs), "runs": rs}
+                            for name, rs in rec.pop("runs").items()}
+        for name in ("stages, outputs off", "stages, picture + XDMF"):
+            rec[name] = _min_stages(rec[name])
+    return recs
 
 
 def _min_stages(samples):
@@ -272,6 +294,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--tree", default=str(ROOT), help="checkout to measure (default: this one)")
     p.add_argument("--label", default="after", help="key of this measurement in the JSON")
+    p.add_argument("--before", metavar="DIR",
+                   help="also measure this checkout, alternated with --tree, as 'before'")
     p.add_argument("--repeats", type=int, default=REPEATS)
     p.add_argument("--stages", help=argparse.SUPPRESS)  # the child: write its record here
     p.add_argument("--out", help=argparse.SUPPRESS)
@@ -286,22 +310,29 @@ def main():
                  "machine": f"{os.cpu_count()} cpus, shared with other jobs (load averages "
                             "recorded per run)",
                  "python_env": {k: os.environ.get(k) for k in ("PYTHONDONTWRITEBYTECODE",)}})
-    rec = measure(a.tree, a.repeats)
-    data[a.label] = rec
+    trees = {a.label: a.tree}
+    if a.before:
+        trees = {"before": a.before, a.label: a.tree}
+    for label, rec in measure(trees, a.repeats).items():
+        data[label] = rec
+        _print(label, rec)
+    RESULTS.parent.mkdir(parents=True, exist_ok=True)
+    RESULTS.write_text(json.dumps(data, indent=1))
+    print(f"written {RESULTS}")
+
+
+def _print(label, rec):
     for name, r in rec["processes"].items():
-        print(f"{a.label}: {name:34s} min wall {r['min_wall_s']:.3f} s, user {r['min_user_s']:.3f} s")
+        print(f"{label}: {name:36s} min wall {r['min_wall_s']:.3f} s, user {r['min_user_s']:.3f} s")
     for key in ("stages, outputs off", "stages, picture + XDMF"):
         s = rec[key]
-        print(f"{a.label}: {key}: process {s['process_wall_s']:.3f} s, start+exit "
+        print(f"{label}: {key}: process {s['process_wall_s']:.3f} s, start+exit "
               f"{s['start_and_exit_s']:.3f} s, main {s['main_s']:.3f} s")
         for n, v in s["imports"].items():
             print(f"    import {n:40s} {v['s']:.4f} s")
         for n, v in sorted(s["stages"].items(), key=lambda kv: -kv[1]["inclusive_s"]):
             print(f"    {n:44s} incl {v['inclusive_s']:.4f} excl {v['exclusive_s']:.4f} "
                   f"({v['calls']} calls)")
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(data, indent=1))
-    print(f"written {RESULTS}")
 
 
 if __name__ == "__main__":

@@ -189,7 +189,7 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     ours, petsc = _split_petsc(argv)
     args = _parser().parse_args(ours)
-    if args.command != "keys":  # before anything imports mpi4py.MPI or ufl (fem_ribbon.startup)
+    if args.command in ("run", "demo", "sweep"):  # before anything imports mpi4py.MPI or ufl
         from . import startup
         startup.start()
     from .scene import SceneError, load_scene, markdown_table

@@ -63,7 +63,19 @@ def close_renderer():
     _child = None
 
 
-atexit.register(close_renderer)
+def _at_exit():
+    """At the interpreter's exit: collect the queued pictures, then end the child's input and
+    leave it to exit on its own (VTK's teardown costs most of a second, and every picture is
+    written once it has answered)."""
+    global _child
+    if _pending:
+        finish_pictures()
+    if _child is not None and _child.poll() is None:
+        _child.stdin.close()
+    _child = None
+
+
+atexit.register(_at_exit)
 
 
 _pending = []  # (png path, temporary directory) of requests sent and not yet answered
