@@ -9,6 +9,7 @@ import importlib.machinery
 import importlib.util
 import inspect
 import logging
+import math
 import threading
 from pathlib import Path
 
@@ -28,7 +29,8 @@ import dolfinx.mesh
 __all__ = [
     "interval_mesh_3d", "collapse", "locate_dofs_at", "interpolation_points", "quiet_jit_logs",
     "assemble_vector", "assemble_matrix", "apply_lifting", "set_bc", "create_vector",
-    "create_matrix", "XDMFFile", "eval_at_points", "bounding_box_tree", "ufl_cell",
+    "create_matrix", "XDMFFile", "eval_at_points", "eval_many_at_points", "bounding_box_tree",
+    "ufl_cell",
     "dolfinx_version", "is_discontinuous", "JIT_COMPILE_ARGS", "configure_jit", "jit_options",
     "jit_guard", "form", "expression", "function_space", "vector_function_space",
     "coordinate_element", "settle_coordinate_element", "load_cached_modules_by_name",
@@ -361,15 +363,19 @@ def eval_at_points(function, points, tree=None):
     Each rank evaluates the points it owns; the owner is the lowest rank that has the point.
     `tree` (bounding_box_tree of the function's mesh) saves building it again.
     """
-    mesh = function.function_space.mesh
+    return eval_many_at_points([function], points, tree)[0]
+
+
+def eval_many_at_points(functions, points, tree=None):
+    """eval_at_points of several functions on one mesh: [values (n, size)], the cells that
+    hold the points searched once for all of them."""
+    mesh = functions[0].function_space.mesh
     comm = mesh.comm
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     tree = tree if tree is not None else bounding_box_tree(mesh)
     candidates = dolfinx.geometry.compute_collisions(tree, points)
     colliding = dolfinx.geometry.compute_colliding_cells(mesh, candidates, points)
     n_local = mesh.topology.index_map(mesh.topology.dim).size_local
-    value_size = int(np.prod(function.ufl_shape)) if function.ufl_shape else 1
-    values = np.zeros((len(points), value_size))
     found = np.zeros(len(points), dtype=np.int32)
     mine_i, mine_c = [], []
     for i in range(len(points)):
@@ -378,16 +384,20 @@ def eval_at_points(function, points, tree=None):
         if cells.size:
             mine_i.append(i)
             mine_c.append(cells[0])
-    if mine_i:  # one call for all local points: eval's cost is mostly per call
-        values[mine_i] = np.reshape(function.eval(points[mine_i],
-                                                  np.asarray(mine_c, dtype=np.int32)),
-                                    (len(mine_i), value_size))
-        found[mine_i] = 1
+    found[mine_i] = 1
     owner = np.where(found == 1, comm.rank, comm.size).astype(np.int32)
     comm.Allreduce(MPI.IN_PLACE, owner, op=MPI.MIN)
-    mine = owner == comm.rank
-    values[~mine] = 0.0
-    comm.Allreduce(MPI.IN_PLACE, values, op=MPI.SUM)
     if np.any(owner == comm.size):
         raise ValueError("eval_at_points: a point lies outside the mesh")
-    return values
+    mine = owner == comm.rank
+    sizes = [math.prod(f.ufl_shape) for f in functions]
+    values = np.zeros((len(points), sum(sizes)))
+    offsets = np.cumsum([0] + sizes)
+    for f, a, b in zip(functions, offsets[:-1], offsets[1:]):
+        if mine_i:  # one call for all local points: eval's cost is mostly per call
+            values[mine_i, a:b] = np.reshape(f.eval(points[mine_i],
+                                                    np.asarray(mine_c, dtype=np.int32)),
+                                             (len(mine_i), b - a))
+    values[~mine] = 0.0
+    comm.Allreduce(MPI.IN_PLACE, values, op=MPI.SUM)
+    return [values[:, a:b] for a, b in zip(offsets[:-1], offsets[1:])]

@@ -83,6 +83,13 @@ def graded_vertices(n, L, centre, p):
     return np.concatenate([left, right[1:]])
 
 
+def _sum_forms(forms):
+    """sum(forms) as one ufl.Form of all their integrals: the same form (Form + Form
+    concatenates the integrals, and the Form sorts them stably), without the intermediate
+    Forms, each of which walks every integrand so far (UFL's constants of a form)."""
+    return ufl.Form([itg for form in forms for itg in form.integrals()])
+
+
 def _vertices(m, L):
     """The mesh's vertices for the scene's [mesh] table m (None: uniform)."""
     if m.end_grading != 1.0:  # scene_rules refuses it together with a grading at refine_at
@@ -172,7 +179,7 @@ class Formulation:
         self._build_constants()
         self.energy_density = self._energy_density()
         self.terms = lagrangian.terms(self)  # {name: form}
-        self.lagrangian = sum(self.terms.values())
+        self.lagrangian = _sum_forms(self.terms.values())
         self.residual = self._residual()
         self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.W))
         self.newton_jacobian = self.jacobian + self._eta_shift() + self._multiplier_shift()

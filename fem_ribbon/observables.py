@@ -54,9 +54,10 @@ class Sampler:
         S = np.atleast_1d(np.asarray(S, dtype=float)) / self.scales.length
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(S, 0.0, self.fm.length)
-        out = {n: compat.eval_at_points(self.field(n), pts, self._tree)
-               * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE))
-               for n in names if n in self.fm.index}
+        names = [n for n in names if n in self.fm.index]
+        values = compat.eval_many_at_points([self.field(n) for n in names], pts, self._tree)
+        out = {n: v * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE))
+               for n, v in zip(names, values)}
         q = out["q"].T
         d = [np.array(kin.rotate(q, e)).T for e in kin.E]
         out["d1"], out["d2"], out["d3"] = d
