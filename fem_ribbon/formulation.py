@@ -84,10 +84,15 @@ def graded_vertices(n, L, centre, p):
 
 
 def _sum_forms(forms):
-    """sum(forms) as one ufl.Form of all their integrals: the same form (Form + Form
-    concatenates the integrals, and the Form sorts them stably), without the intermediate
+    """sum(forms) as one ufl.Form of all their integrals (zeros skipped): the same form (Form +
+    Form concatenates the integrals, and the Form sorts them stably), without the intermediate
     Forms, each of which walks every integrand so far (UFL's constants of a form)."""
-    return ufl.Form([itg for form in forms for itg in form.integrals()])
+    return ufl.Form([itg for form in forms if not _is_zero(form) for itg in form.integrals()])
+
+
+def _is_zero(form):
+    """The 0 a term without a form is (Form + 0 is the Form)."""
+    return not isinstance(form, ufl.Form) and form == 0
 
 
 def _vertices(m, L):
@@ -182,7 +187,8 @@ class Formulation:
         self.lagrangian = _sum_forms(self.terms.values())
         self.residual = self._residual()
         self.jacobian = ufl.derivative(self.residual, self.u, ufl.TrialFunction(self.W))
-        self.newton_jacobian = self.jacobian + self._eta_shift() + self._multiplier_shift()
+        self.newton_jacobian = _sum_forms([self.jacobian, self._eta_shift(),
+                                           self._multiplier_shift()])
         self.ends.build()
 
     # -- spaces -----------------------------------------------------------------------------
@@ -416,10 +422,9 @@ class Formulation:
         F = ufl.derivative(self.lagrangian, self.u, ufl.TestFunction(self.W))
         q = _vec(self.f["q"], 4)
         psi = ufl.as_vector(kin.virtual_rotation(q, _vec(self.v["q"], 4)))
-        for name, tag in (("start", START), ("end", END)):
-            # a dead moment is not conservative for finite rotations: add its virtual work
-            F -= ufl.dot(self.c[f"{name}.moment"], psi) * self.ds(tag)
-        return F
+        # a dead moment is not conservative for finite rotations: add its virtual work
+        return _sum_forms([F] + [-(ufl.dot(self.c[f"{name}.moment"], psi) * self.ds(tag))
+                                 for name, tag in (("start", START), ("end", END))])
 
     def striction_margin(self):
         """UFL min(1 − A V+, 1 − A V-): must stay > 0 (striction line off the ribbon).
