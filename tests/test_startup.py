@@ -25,6 +25,13 @@ def _python(code, env=None, timeout=300):
 
 
 # prints its record, or writes it to DIR/rank<r>.json given DIR (ranks' lines can interleave)
+def _outside_mpi():
+    """os.environ as given: if this process initialised MPI (a test imported mpi4py.MPI), Open
+    MPI added its singleton's variables to the C environment, which a child inherits unless
+    given an environment, and an mpirun started under them fails."""
+    return dict(os.environ)
+
+
 START = """
 import json, os, sys
 from fem_ribbon import startup
@@ -76,7 +83,7 @@ def test_under_mpirun_nothing_is_set_and_the_ranks_communicate(tmp_path):
     script.write_text(START)
     r = subprocess.run([mpirun, "-n", "2", "--oversubscribe", "env", f"PYTHONPATH={ROOT}",
                         sys.executable, str(script), str(tmp_path)], capture_output=True,
-                       text=True, cwd=ROOT, timeout=300)
+                       text=True, cwd=ROOT, timeout=300, env=_outside_mpi())
     assert r.returncode == 0, r.stderr[-3000:]
     outs = [json.loads((tmp_path / f"rank{i}.json").read_text()) for i in range(2)]
     for out in outs:
@@ -95,7 +102,7 @@ def test_the_command_line_runs_under_mpirun(tmp_path):
                         str(ROOT / "demos" / "elastica" / "elastica.toml"), "--out", str(out),
                         "--set", "mesh.elements=8", "--set", "load.steps=2",
                         "--set", "output.picture=false", "--set", "output.xdmf=false"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=600)
+                       capture_output=True, text=True, cwd=ROOT, timeout=600, env=_outside_mpi())
     assert r.returncode == 0, r.stderr[-3000:]
     s = json.loads((out / "summary.json").read_text())
     assert s["converged"] and s["mpi_ranks"] == 2
