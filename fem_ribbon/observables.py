@@ -54,10 +54,14 @@ class Sampler:
         S = np.atleast_1d(np.asarray(S, dtype=float)) / self.scales.length
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(S, 0.0, self.fm.length)
-        evaluate = lambda n: compat.eval_at_points(self.field(n), pts, self._tree)
         embed = getattr(self.fm, "embed_point_values", None)  # the planar reduction's 3D values
-        raw = (embed(evaluate, names) if embed is not None else
-               {n: evaluate(n) for n in names if n in self.fm.index})
+        if embed is not None:
+            raw = embed(lambda n: compat.eval_at_points(self.field(n), pts, self._tree), names)
+        else:
+            names = [n for n in names if n in self.fm.index]
+            # the cells holding the points are found once for all the fields
+            raw = dict(zip(names, compat.eval_many_at_points([self.field(n) for n in names],
+                                                             pts, self._tree)))
         out = {n: v * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE)) for n, v in raw.items()}
         q = out["q"].T
         d = [np.array(kin.rotate(q, e)).T for e in kin.E]
