@@ -15,6 +15,9 @@ a predictor along the unit tangent τ = (τ_u, τ_t) from the last point (u0, t0
 solved by block elimination with the factored J (two solves per iteration:
 J a = −F, J b = ∂F/∂t); the bordered system stays regular at a fold, where J is singular but
 [[J, F_t], [τ_uᵀ/n, τ_t]] is not, so the path goes round folds in t.
+With a box on some dofs (mesh.eta_slope = "bounded") F, J and ∂F/∂t are the Problem's reduced
+ones (fem_ribbon.problem): the corrector is an active-set Newton that holds the dofs a bound
+stops at it and lets the others leave it, and the stability check holds the active dofs too.
 
 Along the branch each point's stability is the count of negative eigenvalues of the
 constrained Hessian (fem_ribbon.stability).  Between two points
@@ -186,6 +189,8 @@ class Continuation:
     def tangent(self, tau_u, tau_t):
         """Unit tangent at the current state, oriented along the previous tangent (τ_u, τ_t)."""
         p = self.p
+        if p.box is not None:
+            p.residual_norm()  # the active set of this state (a box: fem_ribbon.problem)
         self._factor(0.0)
         Ft = p.dF_dt(p.solver.b.duplicate())
         b = p.solve(Ft, Ft.duplicate())

@@ -14,6 +14,17 @@ together.  The problem gives what a continuation method needs, on dolfinx's PETS
 - ∂F/∂t, by a central difference in t (F is smooth in t: it enters through Dirichlet values
   and load constants only; an exact form derivative would need one per kind of parameter);
 - the lowest eigenvalues and modes of the constrained Hessian (fem_ribbon.stability).
+
+A box on some dofs (mesh.eta_slope = "bounded": |u| <= slope_bound, Formulation.variable_bounds)
+makes F = 0 a variational inequality: a dof at its bound whose residual pushes it outwards
+(F_i > 0 at the lower bound, F_i < 0 at the upper one: a Newton step would leave the box) is
+active.  The problem then works in the reduced space, as PETSc's vinewtonrsls does: every
+state it is given is projected into the box, the residual is zero on the active dofs (the
+stationarity left there is the bound's multiplier, of the sign the inequality asks), J has
+identity rows and columns and ∂F/∂t zero rows there.  So a continuation's bordered Newton,
+its tangent and its solves at fixed t hold the active dofs at their bound and let the others
+leave it, and a step is converged when the reduced residual is: the KKT conditions of the box.
+The active set is that of the last call of `residual` (at the current state).
 """
 import numpy as np
 from petsc4py import PETSc
@@ -22,7 +33,11 @@ from . import compat
 from .scene import ramp_values
 from .sparsity import accept_nonzeros
 
-__all__ = ["Problem", "LinearSolveError"]
+__all__ = ["Problem", "LinearSolveError", "BOUND_TOLERANCE"]
+
+# a dof within this (relative to the bound) of its bound is at it: the projection puts it there
+# exactly, Newton's updates within round-off
+BOUND_TOLERANCE = 1e-12
 
 # central-difference step of dF/dt, in the load fraction: its error is O(h²) F''' ≈ 1e-12,
 # its round-off eps |F| / h ≈ 1e-10 |F| (F is O(1) in the dimensionless units)
@@ -54,6 +69,15 @@ class Problem:
         n = formulation.W.dofmap.index_map.size_global * formulation.W.dofmap.index_map_bs
         self.size = n
         self.null_pivot = NULL_PIVOT  # relative; raised while a bifurcation is located
+        self.box = self._owned_box(formulation)  # (lower, upper) on the owned dofs, or None
+        self.active = np.zeros(0, dtype=np.int32)  # owned local dofs held at their bound
+
+    def _owned_box(self, formulation):
+        bounds = formulation.variable_bounds()
+        if bounds is None:
+            return None
+        n = self.u.getLocalSize()
+        return tuple(np.array(b.x.array[:n]) for b in bounds)
 
     @property
     def u(self):
@@ -70,9 +94,26 @@ class Problem:
         return ramp_values(self.scene, self.t if t is None else t)
 
     def residual(self, F, x=None):
-        """F(x, t) into F (x defaults to the state); inf entries where x left the domain."""
-        self.solver._F(None, self.u if x is None else x, F)
+        """F(x, t) into F (x defaults to the state); inf entries where x left the domain.  With
+        a box: the active set at x is updated, and F is zero on it (the reduced residual)."""
+        x = self.u if x is None else x
+        self.solver._F(None, x, F)
+        if self.box is not None:
+            self.active = self.active_set(x, F)
+            F.array[self.active] = 0.0
         return F
+
+    def active_set(self, x, F):
+        """Owned local dofs of x at a bound that the residual F pushes outwards."""
+        lower, upper = self.box
+        a, f = x.array_r, F.array_r
+        tol = BOUND_TOLERANCE * np.maximum(1.0, np.minimum(np.abs(lower), np.abs(upper)))
+        out = ((a <= lower + tol) & (f > 0.0)) | ((a >= upper - tol) & (f < 0.0))
+        return np.flatnonzero(out).astype(np.int32)
+
+    def active_count(self):
+        """The number of active dofs over all ranks (of the last residual)."""
+        return self.fm.comm.allreduce(len(self.active))
 
     def residual_norm(self, x=None):
         """|F(x, t)|, inf outside the striction domain."""
@@ -85,11 +126,13 @@ class Problem:
         x = self.u if x is None else x
         saved = x.copy()
         self.set_parameter(t + h)
-        self.residual(out, saved)
+        self.solver._F(None, saved, out)  # not residual(): the active set is that at t
         self.set_parameter(t - h)
-        back = self.residual(self._scratch[1], saved)
+        back = self._scratch[1]
+        self.solver._F(None, saved, back)
         out.axpy(-1.0, back)
         out.scale(0.5 / h)
+        out.array[self.active] = 0.0  # an active dof stays at its bound whatever t does
         self.set_parameter(t)
         saved.copy(self.u)
         self.fm.u.x.scatter_forward()
@@ -104,6 +147,10 @@ class Problem:
         self.A.zeroEntries()
         compat.assemble_matrix(self.A, self.solver.J_form, bcs=self.fm.bcs)
         self.A.assemble()
+        if self.fm.comm.allreduce(len(self.active)):
+            # the active dofs are held: identity rows and columns (the reduced space)
+            start = self.A.getOwnershipRange()[0]
+            self.A.zeroRowsColumns((self.active + start).astype(PETSc.IntType), diag=1.0)
         self.fm.c["solver.eta_shift"].value = 0.0
         self.fm.c["solver.multiplier_shift"].value = 0.0
         self.ksp.setOperators(self.A)
@@ -167,8 +214,10 @@ class Problem:
         return self.u.copy()
 
     def set_state(self, x):
-        """Put x into the state (and its ghosts)."""
+        """Put x into the state (and its ghosts), projected into the box if there is one."""
         x.copy(self.u)
+        if self.box is not None:
+            self.u.array[:] = np.clip(self.u.array_r, *self.box)
         self.fm.u.x.scatter_forward()
 
     def destroy(self):
