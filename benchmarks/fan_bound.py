@@ -65,8 +65,14 @@ def run(case, elements, bound, slope="bounded", ds=0.02, ds_max=0.05, max_points
     problem.set_parameter(0.0)
     ok, *_ = solver.solve()
     assert ok, "stage 2's start did not converge"
+    from fem_ribbon import compat
     var = fm.slope.variable
     dofs = fm.space.dofs(var) if var else np.zeros(0, dtype=np.int32)
+    where = {}  # arclength S [m] (L = 1 m) of each slope dof of the mixed space
+    if var:
+        V, parent = compat.collapse(fm.W.sub(fm.index[var]))
+        where = dict(zip(np.asarray(parent).tolist(),
+                         V.tabulate_dof_coordinates()[:, 0] * fm.scales.length))
 
     def observe():
         values = fm.u.x.array[dofs]
@@ -74,6 +80,7 @@ def run(case, elements, bound, slope="bounded", ds=0.02, ds_max=0.05, max_points
         problem.residual_norm()  # the active set here
         return {"max_half_slope": float(half.max(initial=0.0)),
                 "active": problem.active_count(),
+                "S_active": sorted(round(float(where[i]), 4) for i in problem.active),
                 "max_abs_eta_prime_w": float(2.0 * (1.0 - solver.striction_margin()))}
 
     settings = ContinuationSettings(ds=ds, ds_min=1e-5, ds_max=ds_max, max_points=max_points,
@@ -88,7 +95,10 @@ def run(case, elements, bound, slope="bounded", ds=0.02, ds_max=0.05, max_points
     specials = [{"kind": sp.kind, "parameter": sp.t * scale, "error": sp.t_error * scale,
                  "negative_before": sp.negative_before, "negative_after": sp.negative_after,
                  "between": list(sp.between), "located": sp.state is not None,
-                 "active": (sp.point.observables.get("active") if sp.point else None)}
+                 "active": (sp.point.observables.get("active") if sp.point else None),
+                 "S_active": (sp.point.observables.get("S_active") if sp.point else None),
+                 # ~0 at a smooth crossing; a finite value: a jump (the active set changed)
+                 "lowest_eigenvalues": (sp.point.eigenvalues[:3] if sp.point else None)}
                 for sp in cont.specials]
     return {"case": case, "elements": elements, "slope": slope, "bound": bound,
             "parameter": "end rotation [rad]" if case == "korte" else "d/L",

@@ -189,7 +189,7 @@ class Continuation:
     def tangent(self, tau_u, tau_t):
         """Unit tangent at the current state, oriented along the previous tangent (τ_u, τ_t)."""
         p = self.p
-        if p.box is not None:
+        if getattr(p, "box", None) is not None:  # a Problem-like object may have no box
             p.residual_norm()  # the active set of this state (a box: fem_ribbon.problem)
         self._factor(0.0)
         Ft = p.dF_dt(p.solver.b.duplicate())
