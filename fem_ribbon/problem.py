@@ -147,7 +147,7 @@ class Problem:
         self.A.zeroEntries()
         compat.assemble_matrix(self.A, self.solver.J_form, bcs=self.fm.bcs)
         self.A.assemble()
-        if self.fm.comm.allreduce(len(self.active)):
+        if self.box is not None and self.fm.comm.allreduce(len(self.active)):
             # the active dofs are held: identity rows and columns (the reduced space)
             start = self.A.getOwnershipRange()[0]
             self.A.zeroRowsColumns((self.active + start).astype(PETSc.IntType), diag=1.0)
