@@ -285,6 +285,31 @@ def _band_defaults(s, given):
     return replace(s, resolved_defaults=ResolvedDefaults(tuple(keys), reason))
 
 
+# The slope every other rectangular Wunderlich ribbon resolves to when mesh.eta_slope is unset
+# (_slope_default): "direct" lets a Newton step or a descent off a saddle cross the striction
+# line, where the energy is not finite (benchmarks/results/eta_slope_default.json)
+SLOPE_DEFAULT = "tanh"
+_SLOPE_WHY = ("mesh.eta_slope = 'tanh' (unset in the scene; a rectangular Wunderlich ribbon "
+              "at mesh.degree <= 2): eta' W = 2 tanh(s) keeps the striction line off the "
+              "edges at every Newton iterate and along the descent off a saddle, where the "
+              "direct slope's energy is infinite; set mesh.eta_slope = 'direct' to keep eta' "
+              "itself")
+
+
+def _slope_default(s, given):
+    """mesh.eta_slope = SLOPE_DEFAULT for a rectangular Wunderlich ribbon at degree <= 2 when
+    the user did not set it (`given`), recorded in s.resolved_defaults with the reason (joined
+    to a band's).  Above degree 2 the strategy is refused (_check_mesh): 'direct' stays."""
+    if ("mesh.eta_slope" in given or SLOPE_DEFAULT == "direct" or s.model != "wunderlich"
+            or not s.is_rectangular or s.mesh.degree > 2 or s.mesh.eta_slope != "direct"):
+        return s
+    old = s.resolved_defaults
+    keys = (old.keys if old else ()) + ("mesh.eta_slope",)
+    reason = (old.reason + "; " if old else "") + _SLOPE_WHY
+    return replace(s, mesh=replace(s.mesh, eta_slope=SLOPE_DEFAULT),
+                   resolved_defaults=ResolvedDefaults(keys, reason))
+
+
 def _check_supports(s):
     """The rigid motion is fixed; models without eta hold no eta at their ends."""
     types = (s.start.type, s.end.type)
@@ -505,13 +530,16 @@ def _check_reach(s, tol=1e-12):
     held = [n for n, e in s.ends.items() if e.type != "free"]
     if s.closure.closed or (s.is_ribbon and s.ribbon.geodesic_curvature != 0.0) or len(held) < 2:
         return s
-    from .scene import ramp_values
+    from .scene import path_scene, ramp_values
     L = s.length
-    for t in np.linspace(0.0, 1.0, (s.load.steps if s.ramps else 1) + 1):
-        values = ramp_values(s, t)
+    # constant end loads and turns are followed from rest (implicit ramps): their path's steps
+    # too, so an end turned by whole turns (the same frame at t = 1) is seen turning
+    path = path_scene(s)
+    for t in np.linspace(0.0, 1.0, (s.load.steps if path.ramps else 1) + 1):
+        values = ramp_values(path, t)
         chord = _held_chord(s, values)
         reach = float(np.linalg.norm(chord))
-        where = f"at load fraction {t:.4g}" if s.ramps else "as given"
+        where = f"at load fraction {t:.4g}" if path.ramps else "as given"
         if reach > L * (1.0 + tol):
             fail("end.displacement", f"the held ends are {reach / L:.6g} L apart {where}; an "
                  "inextensible ribbon of length L reaches at most L: bring them closer")
@@ -535,6 +563,12 @@ def _check_straight(s, values, tangent, where):
                  "the chord")
     relative = kin.qmul(frames["end"], kin.qconj(frames["start"]))
     twist = 2.0 * math.atan2(float(np.linalg.norm(relative[1:])), abs(float(relative[0])))
+    # the frames tell the angle modulo 2 pi; turns about the chord itself are counted whole
+    turns = [float(np.ravel(values.get(f"{n}.rotation_angle", e.rotation_angle))[0])
+             * float(np.dot(e.rotation_axis, tangent)) for n, e in s.ends.items()]
+    if all(abs(abs(np.dot(e.rotation_axis, tangent)) - 1.0) < 1e-9 or a == 0.0
+           for e, a in zip(s.ends.values(), turns)):
+        twist = max(twist, abs(turns[1] - turns[0]))
     if s.model in ("sadowsky", "wunderlich") and twist > 1e-9:
         fail("end.rotation_angle", f"the ends are exactly L apart {where}, so the "
              f"centre-line is straight, and the ends are turned by {twist:.4g} rad about it: "
@@ -613,7 +647,7 @@ def apply(s, end_given=(), given=None):
     s = _check_ribbon(s)
     s = _check_closure(s, end_given)
     if given is not None:
-        s = _band_defaults(s, set(given))
+        s = _slope_default(_band_defaults(s, set(given)), set(given))
     for rule in (_check_supports, _check_ramps, _check_scales, _check_mesh, _check_initial,
                  _check_output, _check_continuation, _check_curvature_ramp, _check_reach):
         s = rule(s)

@@ -148,7 +148,9 @@ class Mesh:
         "|u| ≤ mesh.slope_bound on the dofs of u, solved by SNES `vinewtonrsls`; both "
         "need mesh.degree ≤ 2",
         choices=("direct", "tanh", "bounded"),
-        shown_default=f'`"direct"`; `"tanh"` (Wunderlich, mesh.degree ≤ 2) from the `mobius` start of {BAND}')
+        shown_default='`"direct"`; `"tanh"` for a rectangular Wunderlich ribbon (κg = 0, no edge '
+                      'offsets) at mesh.degree ≤ 2 (when unset; recorded with the reason in '
+                      '`resolved_defaults`)')
     slope_bound: float = param(0.999, "the box of `bounded`", low=0.0, high=1.0, low_open=True,
                                high_open=True)
     strain_penalty: float = param(

@@ -55,8 +55,23 @@ def striction_limit_note(slope):
 
 
 def closure_start_note(scene, steps):
-    """Why a closed scene's first step fails from the straight start, and the start it needs."""
-    if steps or not scene.closure.closed or scene.initial.shape != "reference":
+    """Why a closed scene's first step fails from the straight start, and the start it needs;
+    for a ribbon band with two or more half-turns, that none exists yet."""
+    if steps or not scene.closure.closed:
+        return ""
+    k = scene.closure.half_turns
+    if scene.is_ribbon and k >= 2:
+        # a ribbon cannot twist without bending (omega3 = eta omega1): the twisted ring a rod
+        # starts from is no ribbon state, and Newton or a relaxation does not reach a band from
+        # it (tests/hard_cases/ring_wunderlich_3_half_turns.toml)
+        return (f"; no start for a ribbon band with closure.half_turns = {k} exists yet (the "
+                "straight start cannot be bent round, and a ribbon does not reach such a band "
+                "from the ring of initial.shape = 'helix', as a rod does): closed ribbons "
+                "start from the ring (closure.half_turns = 0, initial.shape = 'helix', as in "
+                "demos/cylindrical_ring) or from the Ritz band (closure.half_turns = 1, the "
+                "Möbius band); model = 'rod' closes with any number of half-turns from "
+                "initial.shape = 'helix' (tests/hard_cases/ring_rod_3_half_turns.toml)")
+    if scene.initial.shape != "reference":
         return ""
     if scene.closure.half_turns == 1 and scene.is_ribbon and scene.is_straight:
         start = ("initial.shape = 'mobius' with initial.relax = true, mesh.eta_slope = 'tanh' "

@@ -1,5 +1,6 @@
 """A user's first scenes, written from the README alone (tests/hard_cases/first_scene_*.toml
 run them against closed forms): what they need of the package beyond the hard-case harness."""
+import copy
 import tomllib
 from pathlib import Path
 
@@ -68,7 +69,8 @@ def test_closed_band_from_the_straight_start_says_which_start_it_needs(tmp_path)
         "closure": {"closed": True, "half_turns": 1}, "mesh": {"elements": 8},
         "initial": {"shape": "reference"},
         "output": {"picture": False, "observables": ["energy"]}})
-    assert scene.resolved_defaults is None  # the user's own start: nothing else resolved
+    # the user's own start: only the slope of a rectangular Wunderlich ribbon is resolved
+    assert scene.resolved_defaults.keys == ("mesh.eta_slope",)
     (tmp_path / "ribbon.xdmf").write_text("an earlier run's")
     with pytest.raises(SolveFailure) as err:
         run(scene, tmp_path)
@@ -122,9 +124,10 @@ def test_closure_only_band_resolves_the_flagship_start():
                                                    "helix_strains": [1.0, 0.0, 0.0]}))
     rod = scene_from_dict(_closure_only("rod"))
     three = scene_from_dict(_closure_only(closure={"closed": True, "half_turns": 3}))
-    for s in (helix, rod, three):
-        assert s.resolved_defaults is None and s.mesh == scene_from_dict(
-            {"mesh": {"elements": 32}}).mesh
+    for s in (helix, rod, three):  # no band default; Wunderlich's get the slope default only
+        assert s.mesh == scene_from_dict({"mesh": {"elements": 32}}).mesh
+        assert (s.resolved_defaults is None if s.model == "rod"
+                else s.resolved_defaults.keys == ("mesh.eta_slope",))
     assert rod.initial.shape == three.initial.shape == "reference"
 
 
@@ -146,3 +149,130 @@ def test_closure_only_band_converges_to_the_flagship_energy():
     assert relaxation["energy_end"] > relaxation["energy_start"]
     assert "does not meet the constraints" in relaxation["message"], relaxation["message"]
     assert relaxation["energy_first"] >= relaxation["energy_end"]
+
+
+HARD = Path(__file__).resolve().parent / "hard_cases"
+
+
+def _case(name, **tables):
+    """The raw scene of hard case first_scene_<name>.toml without [expect], tables updated."""
+    raw = tomllib.loads((HARD / f"first_scene_{name}.toml").read_text())
+    raw.pop("expect")
+    for table, values in tables.items():
+        if isinstance(values, dict):
+            raw[table] = dict(raw.get(table, {}), **values)
+        else:
+            raw[table] = values
+    return raw
+
+
+def test_rectangular_wunderlich_ribbon_resolves_the_tanh_slope():
+    """The steel shim arch (tests/hard_cases/first_scene_steel_shim_arch_mm.toml): unset, the
+    slope of a rectangular Wunderlich ribbon at degree <= 2 resolves to 'tanh', recorded with
+    the reason, and the record reads back; a slope the user sets is kept (no record); degree 3,
+    Sadowsky, the rod and the general ribbon keep 'direct'; auto's Sadowsky scene keeps
+    'direct' and its Wunderlich fallback has 'tanh' (the slope is no reason for Wunderlich)."""
+    arch = scene_from_dict(_case("steel_shim_arch_mm"))
+    assert arch.model == "wunderlich" and arch.mesh.eta_slope == "tanh"
+    record = arch.as_dict()["resolved_defaults"]
+    assert record["keys"] == ["mesh.eta_slope"] and "striction" in record["reason"]
+    assert scene_from_dict(arch.as_dict()) == arch
+    own = scene_from_dict(_case("steel_shim_arch_mm", mesh={"eta_slope": "direct"}))
+    assert own.mesh.eta_slope == "direct" and own.resolved_defaults is None
+    for tables in ({"mesh": {"degree": 3}}, {"model": "sadowsky"}, {"model": "rod"},
+                   {"ribbon": {"geodesic_curvature": 0.01}}):
+        s = scene_from_dict(_case("steel_shim_arch_mm", **tables))
+        assert s.mesh.eta_slope == "direct" and s.resolved_defaults is None, tables
+    auto = scene_from_dict(_case("steel_shim_arch_mm", output={"stability": False}))
+    assert auto.model == "sadowsky" and auto.mesh.eta_slope == "direct"
+    assert "eta_slope" not in auto.model_choice.reason
+    assert auto.model_choice.fallback.mesh.eta_slope == "tanh"
+
+
+def test_polycarbonate_two_turns_is_pure_twist():
+    """The polycarbonate strip held at distance L and turned by two full turns: refused for
+    the developable models before any solve, whatever the steps (the end frame at 4 pi is the
+    start's), naming end.rotation_angle and the models that take it; with one of them,
+    sadowsky_corrected, the straight strip in uniform twist tau = 4 pi/L, E = 2 D W tau^2 L."""
+    import pytest
+    from fem_ribbon.scene import SceneError
+    for steps in (1, 20):
+        with pytest.raises(SceneError, match="end.rotation_angle") as err:
+            scene_from_dict(_case("polycarbonate_two_turns_si", load={"steps": steps}))
+        assert "pure twist" in str(err.value) and "sadowsky_corrected" in str(err.value)
+    sim = run(scene_from_dict(_case("polycarbonate_two_turns_si", model="sadowsky_corrected",
+                                    output={"xdmf": False, "picture": False,
+                                            "observables": ["energy"]})), None)
+    r = sim.formulation.user_scene.ribbon
+    D = r.youngs_modulus * r.thickness**3 / (12.0 * (1.0 - r.poisson_ratio**2))
+    tau = 4.0 * np.pi / r.length
+    assert abs(sim.summary["energy"] / (2.0 * D * r.width * tau**2 * r.length) - 1.0) < 1e-8
+    S = np.linspace(0.0, r.length, 257)
+    omega = sim.sampler.at(S)["omega"]
+    assert np.abs(omega[:, 2] / tau - 1.0).max() < 1e-8  # the whole 4 pi, uniform
+    assert np.abs(omega[:, :2]).max() < 1e-8 * tau
+
+
+INCH, LBF = 0.0254, 4.4482216152605  # m, N
+
+
+def test_inch_rule_gives_the_si_rule_scaled():
+    """The steel rule in inches, lbf and psi, and the same rule in m, N and Pa: the same
+    tip position (x 0.0254) and energy (lbf in -> N m) at every step, to the solver's
+    tolerance (the solve is dimensionless); both are the cantilever elastica (hard case)."""
+    inch = _case("steel_rule_cantilever_inch")
+    r = inch["ribbon"]
+    si = _case("steel_rule_cantilever_inch", ribbon={
+        "length": r["length"] * INCH, "width": r["width"] * INCH,
+        "thickness": r["thickness"] * INCH, "youngs_modulus": r["youngs_modulus"] * LBF / INCH**2},
+        end={"type": "free", "force": [f * LBF for f in inch["end"]["force"]]})
+    a, b = (run(scene_from_dict(d), None).summary["observables"] for d in (inch, si))
+    assert [x["t"] for x in a] == [x["t"] for x in b] and len(a) == 4
+    tol = 1e-9
+    for ra, rb in zip(a, b):
+        tip = np.array(ra["end_position"]) * INCH
+        assert np.abs(np.array(rb["end_position"]) - tip).max() / (r["length"] * INCH) < tol
+        assert abs(rb["energy"] / (ra["energy"] * LBF * INCH) - 1.0) < tol
+
+
+def test_tape_ring_buckles_at_the_closed_form_threshold():
+    """The overcurved steel tape ring in mm: the circle's first bifurcation, located by the
+    arclength continuation, is the closed form rho_c = (7 + (2 pi W/L)^2)/(1 + 6 nu) of
+    exact.ribbon_ring_threshold (to 1e-4: the P2 discretisation, 32 elements), and the same
+    ring in SI (m, Pa) locates it at the same load fraction (the solve is dimensionless)."""
+    from fem_ribbon.exact import ribbon_ring_threshold
+    mm = _case("steel_tape_ring_mm")
+    r = mm["ribbon"]
+    si = copy.deepcopy(mm)
+    si["ribbon"].update(length=r["length"] / 1e3, width=r["width"] / 1e3,
+                        thickness=r["thickness"] / 1e3, youngs_modulus=r["youngs_modulus"] * 1e6,
+                        natural_curvature=[k * 1e3 for k in r["natural_curvature"]])
+    si["initial"]["helix_strains"] = [k * 1e3 for k in mm["initial"]["helix_strains"]]
+    for ramp in si["load"]["ramp"]:
+        ramp["start"], ramp["stop"] = ([k * 1e3 for k in ramp[key]] for key in ("start", "stop"))
+    first = []
+    for raw in (mm, si):
+        sim = run(scene_from_dict(raw), None)
+        specials = [sp for sp in sim.summary["continuation"]["specials"]
+                    if sp["kind"] == "bifurcation"]
+        first.append(specials[0]["t"])
+    rho = 1.0 + 3.0 * first[0]  # the ramp: rho = kappa_r L / 2 pi from 1 to 4
+    exact = ribbon_ring_threshold(r["poisson_ratio"], r["width"] / r["length"])
+    assert abs(rho / exact - 1.0) < 1e-4, (rho, exact)
+    assert abs(first[1] - first[0]) < 1e-8, first
+
+
+def test_paper_band_with_three_half_turns_says_no_start_exists(tmp_path):
+    """The paper band closed with three half-turns: the run stops at its first step, writes
+    summary.json (converged: false), and says that no start for a ribbon band with
+    closure.half_turns = 3 exists yet, naming those that exist (the ring, the Möbius band,
+    the rod), instead of advising the rod's helix start."""
+    import pytest
+    from fem_ribbon.solver import SolveFailure
+    with pytest.raises(SolveFailure) as err:
+        run(scene_from_dict(_case("paper_band_three_half_turns_mm")), tmp_path)
+    text = str(err.value)
+    assert "closure.half_turns = 3" in text and "model = 'rod'" in text, text
+    assert "ring_rod_2_half_turns" not in text, text
+    assert err.value.simulation.summary["converged"] is False
+    assert (tmp_path / "summary.json").exists()

@@ -444,10 +444,15 @@ def check_clamped_strip_bvp(sim, expect):
     solved by the independent scipy solve_bvp (fem_ribbon.reference): with expect.bvp = true
     solved here from the finite element state (tol 1e-6 on the BVP: ~10 s), and/or with
     expect.energy a recorded value (solve_bvp's, or the same equilibrium reached another way);
-    energies agree to expect.tol."""
+    energies agree to expect.tol.  With expect.stable, the last state has no negative
+    eigenvalue of the constrained Hessian (output.stability)."""
     assert expect.get("bvp") or "energy" in expect, "clamped_strip_bvp needs bvp = true or energy"
     for row in sim.summary["observables"]:
         assert row["max_abs_eta_prime_w"] < 2.0 and row["striction_margin"] > 0.0, row
+    rows = sim.summary["observables"]
+    assert rows and abs(rows[-1]["t"] - 1.0) < 1e-9, "the path stopped short of t = 1"
+    if expect.get("stable"):
+        assert sim.summary["stability"]["negative"] == 0, sim.summary["stability"]
     E = sim.summary["energy"]
     if expect.get("bvp"):
         from fem_ribbon.reference.compare import bvp_from_simulation
