@@ -54,8 +54,9 @@ def scene_from_dict(given, source="<dict>"):
 
 def _read_resolved_defaults(given):
     """`given` without a resolved scene's `resolved_defaults` record and without the keys it
-    names that still hold their dependent default (scene_rules.BAND_DEFAULTS): the rule
-    resolves those again, with the record, so a resolved scene validates to itself; a key
+    names that still hold their dependent default (scene_rules.BAND_DEFAULTS, or the slope's
+    SLOPE_DEFAULT): the rule resolves those again, with the record, so a resolved scene
+    validates to itself (a slope fallback taken by a run reads back as the pending one); a key
     changed since is the user's own."""
     if "resolved_defaults" not in given:
         return given
@@ -70,7 +71,10 @@ def _read_resolved_defaults(given):
     for key in keys:
         table, name = key.split(".")
         section = given.get(table)
-        if isinstance(section, dict) and section.get(name) == scene_rules.BAND_DEFAULTS[key]:
+        resolved = {scene_rules.BAND_DEFAULTS[key]}
+        if key == "mesh.eta_slope":  # a pending slope fallback (scene_rules._slope_default)
+            resolved.add(scene_rules.SLOPE_DEFAULT)
+        if isinstance(section, dict) and section.get(name) in resolved:
             del section[name]
     return given
 

@@ -285,29 +285,49 @@ def _band_defaults(s, given):
     return replace(s, resolved_defaults=ResolvedDefaults(tuple(keys), reason))
 
 
-# The slope every other rectangular Wunderlich ribbon resolves to when mesh.eta_slope is unset
-# (_slope_default): "direct" lets a Newton step or a descent off a saddle cross the striction
-# line, where the energy is not finite (benchmarks/results/eta_slope_default.json)
-SLOPE_DEFAULT = "tanh"
-_SLOPE_WHY = ("mesh.eta_slope = 'tanh' (unset in the scene; a rectangular Wunderlich ribbon "
-              "at mesh.degree <= 2): eta' W = 2 tanh(s) keeps the striction line off the "
-              "edges at every Newton iterate and along the descent off a saddle, where the "
-              "direct slope's energy is infinite; set mesh.eta_slope = 'direct' to keep eta' "
-              "itself")
+# The slope of a rectangular Wunderlich ribbon at degree <= 2 whose scene leaves mesh.eta_slope
+# unset (_slope_default): eta' itself ("direct"), the more accurate discretisation where
+# |eta' W| nears 2, and "tanh" (SLOPE_FALLBACK) when the striction line stops the direct path
+# (fem_ribbon.simulation re-solves from the scene's start): a Newton step or the descent off a
+# saddle can cross the line, where the direct energy is infinite, and the tanh slope cannot
+# (benchmarks/results/eta_slope_default.json)
+SLOPE_DEFAULT, SLOPE_FALLBACK = "direct", "tanh"
+SLOPE_WHY = ("mesh.eta_slope = 'direct' (unset in the scene; a rectangular Wunderlich ribbon "
+             "at mesh.degree <= 2), and 'tanh' if the striction line stops the path: eta' W = "
+             "2 tanh(s) keeps the line off the edges at every Newton iterate and along the "
+             "descent off a saddle, where the direct energy is infinite; set mesh.eta_slope to "
+             "keep one")
 
 
 def _slope_default(s, given):
-    """mesh.eta_slope = SLOPE_DEFAULT for a rectangular Wunderlich ribbon at degree <= 2 when
-    the user did not set it (`given`), recorded in s.resolved_defaults with the reason (joined
-    to a band's).  Above degree 2 the strategy is refused (_check_mesh): 'direct' stays."""
-    if ("mesh.eta_slope" in given or SLOPE_DEFAULT == "direct" or s.model != "wunderlich"
-            or not s.is_rectangular or s.mesh.degree > 2 or s.mesh.eta_slope != "direct"):
+    """The pending slope fallback of a rectangular Wunderlich ribbon at degree <= 2 whose
+    mesh.eta_slope the user did not set (`given`): the key recorded in s.resolved_defaults
+    (joined to a band's) with SLOPE_WHY, its value SLOPE_DEFAULT (has_slope_fallback reads it).
+    Above degree 2 the strategies are refused (_check_mesh): 'direct' stays, unrecorded."""
+    if ("mesh.eta_slope" in given or s.model != "wunderlich" or not s.is_rectangular
+            or s.mesh.degree > 2 or s.mesh.eta_slope != SLOPE_DEFAULT):
         return s
     old = s.resolved_defaults
     keys = (old.keys if old else ()) + ("mesh.eta_slope",)
-    reason = (old.reason + "; " if old else "") + _SLOPE_WHY
-    return replace(s, mesh=replace(s.mesh, eta_slope=SLOPE_DEFAULT),
-                   resolved_defaults=ResolvedDefaults(keys, reason))
+    reason = (old.reason + "; " if old else "") + SLOPE_WHY
+    return replace(s, resolved_defaults=ResolvedDefaults(keys, reason))
+
+
+def has_slope_fallback(s):
+    """Whether `s` is solved again with SLOPE_FALLBACK when the striction line stops its path."""
+    return (s.resolved_defaults is not None and "mesh.eta_slope" in s.resolved_defaults.keys
+            and s.mesh.eta_slope == SLOPE_DEFAULT)
+
+
+def slope_fallback_scene(s, why):
+    """`s` with mesh.eta_slope = SLOPE_FALLBACK, its record saying why (`why`: the stop)."""
+    reason = s.resolved_defaults.reason.replace(
+        SLOPE_WHY, f"mesh.eta_slope = '{SLOPE_FALLBACK}' (unset in the scene; a rectangular "
+        f"Wunderlich ribbon at mesh.degree <= 2): with 'direct' {why}; eta' W = 2 tanh(s) keeps "
+        "the striction line off the edges at every Newton iterate: solved again from the "
+        "scene's start")
+    return replace(s, mesh=replace(s.mesh, eta_slope=SLOPE_FALLBACK),
+                   resolved_defaults=ResolvedDefaults(s.resolved_defaults.keys, reason))
 
 
 def _check_supports(s):

@@ -148,9 +148,10 @@ class Mesh:
         "|u| ≤ mesh.slope_bound on the dofs of u, solved by SNES `vinewtonrsls`; both "
         "need mesh.degree ≤ 2",
         choices=("direct", "tanh", "bounded"),
-        shown_default='`"direct"`; `"tanh"` for a rectangular Wunderlich ribbon (κg = 0, no edge '
-                      'offsets) at mesh.degree ≤ 2 (when unset; recorded with the reason in '
-                      '`resolved_defaults`)')
+        shown_default='`"direct"`, solved again with `"tanh"` when the striction line stops the '
+                      'path of a rectangular Wunderlich ribbon (κg = 0, no edge offsets) at '
+                      'mesh.degree ≤ 2 (when unset; recorded with the reason in '
+                      f'`resolved_defaults`); `"tanh"` from the `mobius` start of {BAND}')
     slope_bound: float = param(0.999, "the box of `bounded`", low=0.0, high=1.0, low_open=True,
                                high_open=True)
     strain_penalty: float = param(
@@ -278,7 +279,8 @@ class Continuation:
 @dataclasses.dataclass(frozen=True)
 class ResolvedDefaults:
     """Keys the user did not set that a rule gave a value other than their ordinary default
-    (fem_ribbon.scene_rules: a dependent default), and why."""
+    (fem_ribbon.scene_rules: a dependent default), or a value a run may change (the slope
+    fallback of scene_rules._slope_default), and why."""
     keys: tuple  # dotted keys, e.g. "initial.shape"
     reason: str
 

@@ -30,7 +30,7 @@ from .results.xdmf import XDMFWriter
 from .relaxation import relax
 from .scene import held_taut, ramp_values, snapshot_fractions
 from .starts import capture_state, from_state, interpolate_from, set_start
-from . import model_choice
+from . import model_choice, scene_rules
 from .solver import (LoadStep, NonlinearSolver, SolveFailure, run_load_path, snes_reason_name,
                      striction_limit_note)
 from .units import DIMENSIONS, ONE
@@ -116,6 +116,22 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, initial=None, 
             log.info(f"fem_ribbon: the warm-started Wunderlich solve failed ({err}): solving again "
                 "from the scene's start")
             return run(fallback, out, comm, petsc_options)
+    if failure is not None and failure.striction and scene_rules.has_slope_fallback(scene):
+        # the direct slope stopped at the striction line, which the tanh slope keeps off the
+        # edges: the scene (mesh.eta_slope unset) is solved again with it from its start
+        at = f"t = {steps[-1].t:.6g}" if steps else "the start"
+        why = f"the striction line stopped the path after {at}"
+        log.info(f"fem_ribbon: the direct slope stopped at the striction line after {at}: "
+                 "solving again with mesh.eta_slope = 'tanh' (unset in the scene)")
+        if r.writer:
+            r.writer.close()
+        try:
+            return run(scene_rules.slope_fallback_scene(scene, why), out, comm, petsc_options,
+                       initial=initial)
+        except SolveFailure as err:  # what the direct path reached is said, not lost
+            err.args = (f"{err} (re-solved with mesh.eta_slope = 'tanh' after the direct slope "
+                        f"stopped at the striction line after {at}: {failure})",)
+            raise
     return write_outputs(r, steps, failure, start_info, continued, estimate)
 
 
@@ -425,12 +441,14 @@ def _branch_failure(branch, scene):
     note = striction_limit_note(slope)
     if note and scene.mesh.eta_slope == "direct":
         note += "; mesh.eta_slope = 'tanh' keeps every iterate inside"
-    return SolveFailure(
+    err = SolveFailure(
         f"arclength continuation: branch {branch.number} stopped at {at} (t = {f['t']:.8g}) "
         f"before leaving [{scene.continuation.t_min:g}, {scene.continuation.t_max:g}]: "
         f"{branch.stop_reason}"
         + (f"; folds passed at t = {', '.join(f'{t:.8g}' for t in folds)}" if folds else "")
         + note, reason=f["reason"], step=f["point"], t=f["t"], residual=f["residual"])
+    err.striction = bool(note)
+    return err
 
 
 def _write_branch_outputs(cont, branches, rows, specials, fm, sampler, fields, scene,

@@ -129,6 +129,7 @@ class SolveFailure(RuntimeError):
     def __init__(self, message, reason=None, step=None, t=None, residual=None):
         super().__init__(message)
         self.reason, self.step, self.t, self.residual = reason, step, t, residual
+        self.striction = False  # whether the striction line stopped it (an edge reached)
 
 
 class NonlinearSolver:
@@ -489,6 +490,7 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
                     + closure_start_note(scene, steps),
                     reason=snes_reason_name(reason), step=len(steps) + 1, t=t_new, residual=res)
                 err.steps = steps
+                err.striction = bool(striction or striction_limit_note(slope))
                 raise err
             continue
         previous = (t, saved) if steps else None  # the start need not be a solution

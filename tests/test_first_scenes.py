@@ -69,7 +69,7 @@ def test_closed_band_from_the_straight_start_says_which_start_it_needs(tmp_path)
         "closure": {"closed": True, "half_turns": 1}, "mesh": {"elements": 8},
         "initial": {"shape": "reference"},
         "output": {"picture": False, "observables": ["energy"]}})
-    # the user's own start: only the slope of a rectangular Wunderlich ribbon is resolved
+    # the user's own start: only the slope fallback of a rectangular Wunderlich ribbon
     assert scene.resolved_defaults.keys == ("mesh.eta_slope",)
     (tmp_path / "ribbon.xdmf").write_text("an earlier run's")
     with pytest.raises(SolveFailure) as err:
@@ -166,27 +166,35 @@ def _case(name, **tables):
     return raw
 
 
-def test_rectangular_wunderlich_ribbon_resolves_the_tanh_slope():
+def test_rectangular_wunderlich_ribbon_records_the_slope_fallback():
     """The steel shim arch (tests/hard_cases/first_scene_steel_shim_arch_mm.toml): unset, the
-    slope of a rectangular Wunderlich ribbon at degree <= 2 resolves to 'tanh', recorded with
-    the reason, and the record reads back; a slope the user sets is kept (no record); degree 3,
-    Sadowsky, the rod and the general ribbon keep 'direct'; auto's Sadowsky scene keeps
-    'direct' and its Wunderlich fallback has 'tanh' (the slope is no reason for Wunderlich)."""
+    slope of a rectangular Wunderlich ribbon at degree <= 2 is 'direct' with the tanh fallback
+    recorded (resolved_defaults, with the reason), and the record reads back, also from the
+    fallback scene a run solves; a slope the user sets is kept (no record, no fallback);
+    degree 3, Sadowsky, the rod and the general ribbon get neither; auto's Sadowsky scene has
+    none and its Wunderlich fallback has it (the slope is no reason for Wunderlich)."""
+    from fem_ribbon import scene_rules
     arch = scene_from_dict(_case("steel_shim_arch_mm"))
-    assert arch.model == "wunderlich" and arch.mesh.eta_slope == "tanh"
+    assert arch.model == "wunderlich" and arch.mesh.eta_slope == "direct"
+    assert scene_rules.has_slope_fallback(arch)
     record = arch.as_dict()["resolved_defaults"]
     assert record["keys"] == ["mesh.eta_slope"] and "striction" in record["reason"]
     assert scene_from_dict(arch.as_dict()) == arch
-    own = scene_from_dict(_case("steel_shim_arch_mm", mesh={"eta_slope": "direct"}))
-    assert own.mesh.eta_slope == "direct" and own.resolved_defaults is None
+    taken = scene_rules.slope_fallback_scene(arch, "the striction line stopped the path")
+    assert taken.mesh.eta_slope == "tanh" and not scene_rules.has_slope_fallback(taken)
+    assert "stopped the path" in taken.resolved_defaults.reason
+    assert scene_from_dict(taken.as_dict()) == arch  # reads back as the pending fallback
+    for slope in ("direct", "tanh"):
+        own = scene_from_dict(_case("steel_shim_arch_mm", mesh={"eta_slope": slope}))
+        assert own.mesh.eta_slope == slope and own.resolved_defaults is None
     for tables in ({"mesh": {"degree": 3}}, {"model": "sadowsky"}, {"model": "rod"},
                    {"ribbon": {"geodesic_curvature": 0.01}}):
         s = scene_from_dict(_case("steel_shim_arch_mm", **tables))
         assert s.mesh.eta_slope == "direct" and s.resolved_defaults is None, tables
     auto = scene_from_dict(_case("steel_shim_arch_mm", output={"stability": False}))
-    assert auto.model == "sadowsky" and auto.mesh.eta_slope == "direct"
+    assert auto.model == "sadowsky" and auto.resolved_defaults is None
     assert "eta_slope" not in auto.model_choice.reason
-    assert auto.model_choice.fallback.mesh.eta_slope == "tanh"
+    assert scene_rules.has_slope_fallback(auto.model_choice.fallback)
 
 
 def test_polycarbonate_two_turns_is_pure_twist():

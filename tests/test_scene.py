@@ -63,8 +63,8 @@ def test_defaults_resolved_and_units():
     s = scene_from_dict(BASE)
     d = s.as_dict()
     assert d["ribbon"]["bending_modulus"] == 1.0
-    # a rectangular Wunderlich ribbon at degree 2: the slope's dependent default, with its record
-    assert d["mesh"] == {"elements": 64, "degree": 2, "eta_slope": "tanh", "strain_penalty": 0.0,
+    # a rectangular Wunderlich ribbon at degree 2: direct, its tanh fallback recorded
+    assert d["mesh"] == {"elements": 64, "degree": 2, "eta_slope": "direct", "strain_penalty": 0.0,
                          "slope_bound": 0.999,
                          "refine_at": None, "grading": 1.0, "end_grading": 1.0}
     assert d["resolved_defaults"]["keys"] == ["mesh.eta_slope"]

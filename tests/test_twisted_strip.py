@@ -52,7 +52,8 @@ def test_bounded_slope_matches_direct_and_holds_its_box(energies):
     """mesh.eta_slope = "bounded": with the box inactive it is the same equilibrium as eta'
     itself; with the box cutting the slope, |eta' W| stays within it and E can only rise."""
     # degree 2: above it the box on the dofs no longer bounds the slope between them (refused)
-    p2 = ["mesh.elements=32", "mesh.degree=2"]
+    # and eta' itself: unset, the slope of a rectangular Wunderlich ribbon at degree 2 is tanh
+    p2 = ["mesh.elements=32", "mesh.degree=2", "mesh.eta_slope=direct"]
     direct = run(load_scene(SCENE, p2), None)
     E_direct = direct.summary["energy"]
     eps = np.finfo(float).eps

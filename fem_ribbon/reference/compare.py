@@ -15,9 +15,13 @@ def bvp_from_simulation(sim, tol=1e-8, n_guess=401):
     """solve_bvp for the scene of a converged clamped–clamped Wunderlich Simulation."""
     scene = sim.formulation.user_scene  # the sampler answers in its units
     r, end = scene.ribbon, scene.end
+    # a ramped end pose is the last step's (its values are recorded in the user's units)
+    last = sim.summary["observables"][-1] if sim.summary.get("observables") else {}
+    displacement = np.ravel(last.get("end.displacement", end.displacement))
+    angle = float(np.ravel(last.get("end.rotation_angle", end.rotation_angle))[0])
     prm = ClampedEnds(r.length, r.width, r.bending_modulus,
-                      tuple(np.array([r.length, 0.0, 0.0]) + end.displacement),
-                      kin.rotation_quaternion(end.rotation_axis, end.rotation_angle))
+                      tuple(np.array([r.length, 0.0, 0.0]) + displacement),
+                      kin.rotation_quaternion(end.rotation_axis, angle))
     S = np.linspace(0.0, r.length, n_guess)
     v = sim.sampler.at(S)
     q = v["q"] / np.linalg.norm(v["q"], axis=1)[:, None]
