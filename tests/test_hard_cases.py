@@ -270,13 +270,15 @@ def check_ribbon_helix(sim, expect):
 
 def check_cantilever_elastica(sim, expect):
     """Cantilever under a dead tip force normal to its plane: exact.elastica_cantilever
-    (tip position, tip angle, energy), at every step of the path; eta stays 0."""
+    (tip position, tip angle, energy), at every step of the path; eta stays 0.  A force along
+    -e_z (a hung weight) is the mirror image in z of the same elastica."""
     s = _scene(sim)
     B, L = _stiffness(s), s.length
     for row in sim.summary["observables"]:
         P = np.ravel(row["end.force"])[2] if "end.force" in row else s.ends["end"].force[2]
+        sign, P = np.sign(P) or 1.0, abs(P)
         ref = exact.elastica_cantilever(P * L**2 / B)
-        tip = np.array(row["end_position"]) / L
+        tip = np.array(row["end_position"]) / L * [1.0, 1.0, sign]
         errors = {"tip_x": abs(tip[0] - ref["tip_x_over_L"]), "tip_z": abs(tip[2] - ref["tip_z_over_L"]),
                   "tip_y": abs(tip[1]), "angle": abs(row["end_rotation_angle"] - ref["tip_angle"]),
                   "energy": abs(row["energy"] * L / B - ref["energy_normalized"])
