@@ -151,7 +151,10 @@ class Mesh:
         "|u| ≤ mesh.slope_bound on the dofs of u, solved by SNES `vinewtonrsls`; both "
         "need mesh.degree ≤ 2",
         choices=("direct", "tanh", "bounded"),
-        shown_default=f'`"direct"`; `"tanh"` (Wunderlich, mesh.degree ≤ 2) from the `mobius` start of {BAND}')
+        shown_default='`"direct"`, solved again with `"tanh"` when the striction line stops the '
+                      'path of a rectangular Wunderlich ribbon (κg = 0, no edge offsets) at '
+                      'mesh.degree ≤ 2 (when unset; recorded with the reason in '
+                      f'`resolved_defaults`); `"tanh"` from the `mobius` start of {BAND}')
     eta_variable: str = param(
         "slope", "`slope`: the generatrix slope η is the unknown; `angle` (model `sadowsky`, "
         "naturally flat, constant κg with |κg| W <= 0.2): its angle θ = arctan η and the "
@@ -292,7 +295,8 @@ class Continuation:
 @dataclasses.dataclass(frozen=True)
 class ResolvedDefaults:
     """Keys the user did not set that a rule gave a value other than their ordinary default
-    (fem_ribbon.scene_rules: a dependent default), and why."""
+    (fem_ribbon.scene_rules: a dependent default), or a value a run may change (the slope
+    fallback of scene_rules._slope_default), and why."""
     keys: tuple  # dotted keys, e.g. "initial.shape"
     reason: str
 

@@ -270,13 +270,15 @@ def check_ribbon_helix(sim, expect):
 
 def check_cantilever_elastica(sim, expect):
     """Cantilever under a dead tip force normal to its plane: exact.elastica_cantilever
-    (tip position, tip angle, energy), at every step of the path; eta stays 0."""
+    (tip position, tip angle, energy), at every step of the path; eta stays 0.  A force along
+    -e_z (a hung weight) is the mirror image in z of the same elastica."""
     s = _scene(sim)
     B, L = _stiffness(s), s.length
     for row in sim.summary["observables"]:
         P = np.ravel(row["end.force"])[2] if "end.force" in row else s.ends["end"].force[2]
+        sign, P = np.sign(P) or 1.0, abs(P)
         ref = exact.elastica_cantilever(P * L**2 / B)
-        tip = np.array(row["end_position"]) / L
+        tip = np.array(row["end_position"]) / L * [1.0, 1.0, sign]
         errors = {"tip_x": abs(tip[0] - ref["tip_x_over_L"]), "tip_z": abs(tip[2] - ref["tip_z_over_L"]),
                   "tip_y": abs(tip[1]), "angle": abs(row["end_rotation_angle"] - ref["tip_angle"]),
                   "energy": abs(row["energy"] * L / B - ref["energy_normalized"])
@@ -444,10 +446,15 @@ def check_clamped_strip_bvp(sim, expect):
     solved by the independent scipy solve_bvp (fem_ribbon.reference): with expect.bvp = true
     solved here from the finite element state (tol 1e-6 on the BVP: ~10 s), and/or with
     expect.energy a recorded value (solve_bvp's, or the same equilibrium reached another way);
-    energies agree to expect.tol."""
+    energies agree to expect.tol.  With expect.stable, the last state has no negative
+    eigenvalue of the constrained Hessian (output.stability)."""
     assert expect.get("bvp") or "energy" in expect, "clamped_strip_bvp needs bvp = true or energy"
     for row in sim.summary["observables"]:
         assert row["max_abs_eta_prime_w"] < 2.0 and row["striction_margin"] > 0.0, row
+    rows = sim.summary["observables"]
+    assert rows and abs(rows[-1]["t"] - 1.0) < 1e-9, "the path stopped short of t = 1"
+    if expect.get("stable"):
+        assert sim.summary["stability"]["negative"] == 0, sim.summary["stability"]
     E = sim.summary["energy"]
     if expect.get("bvp"):
         from fem_ribbon.reference.compare import bvp_from_simulation
