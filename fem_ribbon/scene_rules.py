@@ -290,16 +290,19 @@ def _band_defaults(s, given):
 
 # The slope of a rectangular Wunderlich ribbon at degree <= 2 whose scene leaves mesh.eta_slope
 # unset (_slope_default): eta' itself ("direct"), the more accurate discretisation where
-# |eta' W| nears 2, and "tanh" (SLOPE_FALLBACK) when the striction line stops the direct path
-# (fem_ribbon.simulation re-solves from the scene's start): a Newton step or the descent off a
-# saddle can cross the line, where the direct energy is infinite, and the tanh slope cannot
-# (benchmarks/results/eta_slope_default.json)
-SLOPE_DEFAULT, SLOPE_FALLBACK = "direct", "tanh"
+# |eta' W| nears 2, and "bounded" (SLOPE_FALLBACK) when the striction line stops the direct
+# path (fem_ribbon.simulation re-solves from the scene's start): a Newton step or the descent
+# off a saddle can cross the line, where the direct energy is infinite, and the box of
+# "bounded" keeps every iterate off it.  "bounded" rather than "tanh": at degree 2 its u is
+# eta' W / 2 itself (the direct discretisation wherever the box is not active), where tanh's
+# collocated slope converges at second order only (benchmarks/results/eta_slope_default.json,
+# mobius_speed.md)
+SLOPE_DEFAULT, SLOPE_FALLBACK = "direct", "bounded"
 SLOPE_WHY = ("mesh.eta_slope = 'direct' (unset in the scene; a rectangular Wunderlich ribbon "
-             "at mesh.degree <= 2), and 'tanh' if the striction line stops the path: eta' W = "
-             "2 tanh(s) keeps the line off the edges at every Newton iterate and along the "
-             "descent off a saddle, where the direct energy is infinite; set mesh.eta_slope to "
-             "keep one")
+             "at mesh.degree <= 2), and 'bounded' if the striction line stops the path: the box "
+             "|eta' W| <= 2 mesh.slope_bound keeps the line off the edges at every Newton "
+             "iterate and along the descent off a saddle, where the direct energy is infinite; "
+             "set mesh.eta_slope to keep one")
 
 
 def _slope_default(s, given):
@@ -326,9 +329,9 @@ def slope_fallback_scene(s, why):
     """`s` with mesh.eta_slope = SLOPE_FALLBACK, its record saying why (`why`: the stop)."""
     reason = s.resolved_defaults.reason.replace(
         SLOPE_WHY, f"mesh.eta_slope = '{SLOPE_FALLBACK}' (unset in the scene; a rectangular "
-        f"Wunderlich ribbon at mesh.degree <= 2): with 'direct' {why}; eta' W = 2 tanh(s) keeps "
-        "the striction line off the edges at every Newton iterate: solved again from the "
-        "scene's start")
+        f"Wunderlich ribbon at mesh.degree <= 2): with 'direct' {why}; the box |eta' W| <= 2 "
+        "mesh.slope_bound keeps the striction line off the edges at every Newton iterate: "
+        "solved again from the scene's start")
     return replace(s, mesh=replace(s.mesh, eta_slope=SLOPE_FALLBACK),
                    resolved_defaults=ResolvedDefaults(s.resolved_defaults.keys, reason))
 

@@ -151,7 +151,7 @@ class Mesh:
         "|u| ≤ mesh.slope_bound on the dofs of u, solved by SNES `vinewtonrsls`; both "
         "need mesh.degree ≤ 2",
         choices=("direct", "tanh", "bounded"),
-        shown_default='`"direct"`, solved again with `"tanh"` when the striction line stops the '
+        shown_default='`"direct"`, solved again with `"bounded"` when the striction line stops the '
                       'path of a rectangular Wunderlich ribbon (κg = 0, no edge offsets) at '
                       'mesh.degree ≤ 2 (when unset; recorded with the reason in '
                       f'`resolved_defaults`); `"tanh"` from the `mobius` start of {BAND}')

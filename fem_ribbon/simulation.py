@@ -121,22 +121,57 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, initial=None, 
                 "from the scene's start")
             return run(fallback, out, comm, petsc_options)
     if failure is not None and failure.striction and scene_rules.has_slope_fallback(scene):
-        # the direct slope stopped at the striction line, which the tanh slope keeps off the
+        # the direct slope stopped at the striction line, which the bounded slope keeps off the
         # edges: the scene (mesh.eta_slope unset) is solved again with it from its start
         at = f"t = {steps[-1].t:.6g}" if steps else "the start"
         why = f"the striction line stopped the path after {at}"
         log.info(f"fem_ribbon: the direct slope stopped at the striction line after {at}: "
-                 "solving again with mesh.eta_slope = 'tanh' (unset in the scene)")
-        if r.writer:
-            r.writer.close()
+                 f"solving again with mesh.eta_slope = '{scene_rules.SLOPE_FALLBACK}' (unset in the scene)")
+        kept = _keep_attempt(r, steps, failure, start_info, continued, estimate)
         try:
-            return run(scene_rules.slope_fallback_scene(scene, why), out, comm, petsc_options,
-                       initial=initial)
-        except SolveFailure as err:  # what the direct path reached is said, not lost
-            err.args = (f"{err} (re-solved with mesh.eta_slope = 'tanh' after the direct slope "
-                        f"stopped at the striction line after {at}: {failure})",)
+            sim = run(scene_rules.slope_fallback_scene(scene, why), out, comm, petsc_options,
+                      initial=initial)
+        except SolveFailure as err:  # what the direct path reached is said, and kept
+            where = f"; its results are in {kept}" if kept else ""
+            err.args = (f"{err} (re-solved with mesh.eta_slope = '{scene_rules.SLOPE_FALLBACK}' after the direct slope "
+                        f"stopped at the striction line after {at}: {failure}{where})",)
             raise
+        _discard_attempt(kept, comm)  # the re-solve answers the whole path
+        return sim
     return write_outputs(r, steps, failure, start_info, continued, estimate)
+
+
+ATTEMPT_DIR = "direct_attempt"  # where a run that is solved again keeps its first attempt
+
+
+def _keep_attempt(r, steps, failure, start_info, continued, estimate):
+    """Write the failed attempt's results, then move them into out/ATTEMPT_DIR, so that a
+    re-solve writing into `out` cannot lose them; that folder (None without `out`)."""
+    try:
+        write_outputs(r, steps, failure, start_info, continued, estimate)
+    except SolveFailure:
+        pass  # the failure is the reason for the re-solve; its results are now written
+    if not r.out:
+        return None
+    kept = Path(r.out) / ATTEMPT_DIR
+    if r.fm.comm.rank == 0:
+        import shutil
+        shutil.rmtree(kept, ignore_errors=True)
+        kept.mkdir()
+        paths = [p for v in r.files.values() for p in (v if isinstance(v, (list, tuple)) else [v])]
+        for path in paths:
+            for p in (Path(path), Path(path).with_suffix(".h5")):
+                if p.is_file():
+                    shutil.move(str(p), str(kept / p.name))
+    r.fm.comm.barrier()
+    return kept
+
+
+def _discard_attempt(kept, comm):
+    """Remove a kept first attempt once the re-solve converged."""
+    if kept is not None and comm.rank == 0:
+        import shutil
+        shutil.rmtree(kept, ignore_errors=True)
 
 
 def _sadowsky_failed(scene, failure):
@@ -457,7 +492,7 @@ def _branch_failure(branch, scene):
     slope = last.get("max_abs_eta_prime_w", 0.0)
     note = striction_limit_note(slope)
     if note and scene.mesh.eta_slope == "direct":
-        note += "; mesh.eta_slope = 'tanh' keeps every iterate inside"
+        note += "; mesh.eta_slope = 'bounded' keeps every iterate inside"
     err = SolveFailure(
         f"arclength continuation: branch {branch.number} stopped at {at} (t = {f['t']:.8g}) "
         f"before leaving [{scene.continuation.t_min:g}, {scene.continuation.t_max:g}]: "

@@ -476,7 +476,7 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
                        if retries > 1 else "")
                     + (f" ({solver.last_error})" if solver.last_error else "")
                     + ("; Newton steps were cut back where the striction line would reach an edge "
-                       + ("(|eta' W| -> 2): mesh.eta_slope = 'tanh' keeps every iterate inside"
+                       + ("(|eta' W| -> 2): mesh.eta_slope = 'bounded' keeps every iterate inside"
                           if not formulation.general else
                           "or a generatrix miss one (general ribbon; mesh.eta_slope is for "
                           "rectangular ones): more load steps, or gentler slopes of the "

@@ -26,7 +26,7 @@ class FoldAndPitchfork:
         self.u.array[:] = (x, 0.0)
         snes = SimpleNamespace(getTolerances=lambda: (1e-13, 1e-13, 0.0, 50))
         self.solver = SimpleNamespace(snes=snes, b=self.u.duplicate())
-        self.fm = SimpleNamespace(has_eta=False)
+        self.fm = SimpleNamespace(has_eta=False, angle=False)
         self.J = None
 
     def set_parameter(self, t):

@@ -168,7 +168,7 @@ def _case(name, **tables):
 
 def test_rectangular_wunderlich_ribbon_records_the_slope_fallback():
     """The steel shim arch (tests/hard_cases/first_scene_steel_shim_arch_mm.toml): unset, the
-    slope of a rectangular Wunderlich ribbon at degree <= 2 is 'direct' with the tanh fallback
+    slope of a rectangular Wunderlich ribbon at degree <= 2 is 'direct' with the bounded fallback
     recorded (resolved_defaults, with the reason), and the record reads back, also from the
     fallback scene a run solves; a slope the user sets is kept (no record, no fallback);
     degree 3, Sadowsky, the rod and the general ribbon get neither; auto's Sadowsky scene has
@@ -181,7 +181,7 @@ def test_rectangular_wunderlich_ribbon_records_the_slope_fallback():
     assert record["keys"] == ["mesh.eta_slope"] and "striction" in record["reason"]
     assert scene_from_dict(arch.as_dict()) == arch
     taken = scene_rules.slope_fallback_scene(arch, "the striction line stopped the path")
-    assert taken.mesh.eta_slope == "tanh" and not scene_rules.has_slope_fallback(taken)
+    assert taken.mesh.eta_slope == "bounded" and not scene_rules.has_slope_fallback(taken)
     assert "stopped the path" in taken.resolved_defaults.reason
     assert scene_from_dict(taken.as_dict()) == arch  # reads back as the pending fallback
     for slope in ("direct", "tanh"):
@@ -197,10 +197,10 @@ def test_rectangular_wunderlich_ribbon_records_the_slope_fallback():
     assert scene_rules.has_slope_fallback(auto.model_choice.fallback)
 
 
-def test_steel_shim_arch_falls_back_to_the_tanh_slope(tmp_path):
+def test_steel_shim_arch_falls_back_to_the_bounded_slope(tmp_path):
     """The steel shim arch as the user wrote it: the direct slope stops at the striction line
-    (t = 0.504), the run solves it again with 'tanh' from the start, reaches t = 1 stable, and
-    its summary says so: the scene it solved has mesh.eta_slope = 'tanh' with the stop in
+    (t = 0.504), the run solves it again with 'bounded' from the start, reaches t = 1 stable, and
+    its summary says so: the scene it solved has mesh.eta_slope = 'bounded' with the stop in
     resolved_defaults, and it reads back as the user's scene (the fallback pending).  (The
     hard case checks the state against solve_bvp.)"""
     scene = scene_from_dict(_case("steel_shim_arch_mm", output={"xdmf": False,
@@ -209,7 +209,7 @@ def test_steel_shim_arch_falls_back_to_the_tanh_slope(tmp_path):
     s = sim.summary
     assert s["converged"] and abs(s["observables"][-1]["t"] - 1.0) < 1e-9
     assert s["stability"]["negative"] == 0
-    assert s["scene"]["mesh"]["eta_slope"] == "tanh"
+    assert s["scene"]["mesh"]["eta_slope"] == "bounded"
     reason = s["scene"]["resolved_defaults"]["reason"]
     assert "with 'direct' the striction line stopped the path after t = 0.50" in reason, reason
     assert scene_from_dict(s["scene"]) == scene_from_dict(_case("steel_shim_arch_mm", output={

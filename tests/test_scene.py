@@ -63,7 +63,7 @@ def test_defaults_resolved_and_units():
     s = scene_from_dict(BASE)
     d = s.as_dict()
     assert d["ribbon"]["bending_modulus"] == 1.0
-    # a rectangular Wunderlich ribbon at degree 2: direct, its tanh fallback recorded
+    # a rectangular Wunderlich ribbon at degree 2: direct, its bounded fallback recorded
     assert d["mesh"] == {"elements": 64, "degree": 2, "eta_slope": "direct", "strain_penalty": 0.0,
                          "slope_bound": 0.999, "eta_variable": "slope",
                          "refine_at": None, "grading": 1.0, "end_grading": 1.0, "sequence": []}
