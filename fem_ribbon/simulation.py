@@ -290,12 +290,21 @@ def follow_path(r, actions):
             steps, continued, failure = follow_branches(r.fm, r.solver, r.sampler, r.fields,
                                                         r.scene, r.out, actions)
             if failure is not None:
-                log.error(f"fem_ribbon: FAILED: {failure}", extra=logs.ONCE)
+                _report_failure(r, failure)
             return steps, continued, failure
         return run_load_path(r.fm, r.solver, r.fm.scene, actions, stops=r.stops), None, None
     except SolveFailure as err:
-        log.error(f"fem_ribbon: FAILED: {err}", extra=logs.ONCE)
+        _report_failure(r, err)
         return err.steps, None, err
+
+
+def _report_failure(r, failure):
+    """Log a failed path: an error, or a warning when the run solves the scene again (the slope
+    fallback), since the failure is then not the run's."""
+    if getattr(failure, "striction", False) and scene_rules.has_slope_fallback(r.scene):
+        log.warning(f"fem_ribbon: the path stopped: {failure}", extra=logs.ONCE)
+    else:
+        log.error(f"fem_ribbon: FAILED: {failure}", extra=logs.ONCE)
 
 
 def write_outputs(r, steps, failure, start_info, continued, estimate=None):
