@@ -77,7 +77,7 @@ def _read_resolved_defaults(given):
         section = given.get(table)
         resolved = {scene_rules.BAND_DEFAULTS[key]}
         if key == "mesh.eta_slope":  # a pending slope fallback (scene_rules._slope_default)
-            resolved.add(scene_rules.SLOPE_DEFAULT)
+            resolved |= {scene_rules.SLOPE_DEFAULT, scene_rules.SLOPE_FALLBACK}
         if isinstance(section, dict) and section.get(name) in resolved:
             del section[name]
     return given
