@@ -1,0 +1,168 @@
+"""Benchmark (issue #10, benchmark 3): the lateral snap-through's emanating branch.
+
+The main branch (d increasing from the arch, Delta/L = 0.2) is followed by pseudo-arclength
+continuation until `--after` points past its first located bifurcation (or `--main-points`);
+then the branch of that bifurcation (Continuation.switch, along its critical mode) is followed
+for `--branch-points` points, its folds and count changes located.  Wunderlich runs with
+mesh.eta_slope = "bounded" (the fan |eta' W| -> 2 as an active bound, fan_bound.md); Sadowsky
+with mesh.strain_penalty = 1; the rod as it is.  Each point: d/L, the energy, the lateral end
+force R_y [B/L^2], the negative count, the lowest eigenvalues, max |eta' W|, the active dofs.
+    PYTHONPATH=$PWD:$PWD/benchmarks .venv/bin/python benchmarks/snap_through_bounded.py \
+        --case wunderlich --width 0.1 --elements 96 [--out benchmarks/results/snap_bounded_runs/x.json]
+"""
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from common import run_or_stop
+from fem_ribbon import logs
+
+DELTA = 0.2
+SCENE = {"rod": "snap_through_rod.toml", "sadowsky": "snap_through_sadowsky.toml",
+         "wunderlich": "snap_through_wunderlich.toml"}
+
+
+def scenes(case, elements, width, bound):
+    """Stage 1 and stage 2 scenes of one case, and d_max (t = 1)."""
+    from snap_through import SCENES, stages
+    overrides = {"mesh.elements": elements}
+    if case == "wunderlich":
+        overrides.update({"ribbon.width": width, "mesh.eta_slope": "bounded",
+                          "mesh.slope_bound": bound})
+    elif case == "sadowsky":
+        overrides["mesh.strain_penalty"] = 1.0
+    d_max = round(0.95 * np.sqrt(1.0 - (1.0 - DELTA) ** 2), 3)  # short of the chord limit
+    short, second = stages(SCENES / SCENE[case], overrides, DELTA, d_max, 10)
+    return short, second, d_max
+
+
+def continuation_class(after, stop_at_mirror=True):
+    """Continuation whose main branch stops `after` points past its first located bifurcation
+    and whose emanating branch stops `after` points past its mirror-symmetric state."""
+    from fem_ribbon.continuation import Continuation
+
+    class Capped(Continuation):
+        def _inspect(self, branch):
+            super()._inspect(branch)
+            if branch.number == 1 and not getattr(self, "_capped", False) and any(
+                    sp.kind == "bifurcation" and sp.mode is not None for sp in branch.specials):
+                self._capped = True
+                self.s.max_points = min(self.s.max_points, len(branch.points) + after)
+            # the emanating branch past the mirror-symmetric state (z_mid changed sign): the
+            # rest is the mirror image of what was followed
+            z = [p.observables.get("z_mid") for p in branch.points]
+            if (branch.number == 2 and stop_at_mirror and not getattr(self, "_mirrored", False)
+                    and None not in z and z[0] * z[-1] < 0.0):
+                self._mirrored = True
+                self.s.max_points = min(self.s.max_points, len(branch.points) + after)
+    return Capped
+
+
+def point_row(p, scale):
+    return {"branch": p.branch, "index": p.index, "t": p.t, "d_over_L": p.t * scale,
+            "tangent_t": p.tangent_t, "ds": p.ds, "newton": p.iterations,
+            "negative": p.negative, "near_zero": p.near_zero, "energy": p.energy,
+            "lowest_eigenvalues": p.eigenvalues[:4], "kind": p.kind, **p.observables}
+
+
+def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_points=40,
+        after=4, branch_points=40, sign=1.0, stop_at_mirror=True):
+    """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
+    from fem_ribbon.continuation import ContinuationSettings
+    from fem_ribbon.formulation import Formulation
+    from fem_ribbon.observables import Sampler, observe as observe_scene
+    from fem_ribbon.problem import Problem
+    from fem_ribbon.solver import NonlinearSolver
+    short, second, scale = scenes(case, elements, width, bound)
+    head = {"case": case, "elements": elements, "width": width if case == "wunderlich" else None,
+            "bound": bound if case == "wunderlich" else None, "delta_over_L": DELTA,
+            "d_max": scale}
+    t0 = time.perf_counter()
+    arch, err1 = run_or_stop(short)
+    if err1:
+        return {**head, "stage1_failure": err1}
+    fm = Formulation(second, MPI.COMM_SELF)
+    fm.interpolate_from(arch.formulation)
+    solver = NonlinearSolver(fm, second.solver.prefix, second.solver.options)
+    sampler = Sampler(fm)
+    problem = Problem(fm, solver)
+    problem.set_parameter(0.0)
+    ok, *_ = solver.solve()
+    assert ok, "stage 2's start did not converge"
+    S_samples = list(np.linspace(0.0, 1.0, 33) * sampler.length)
+    has_eta = fm.slope.variable is not None if fm.slope is not None else False
+
+    def observe():
+        out = {"end_force_y": observe_scene(sampler, ["end_force"], second)["end_force"][1]}
+        # the arch's height out of the clamps' plane z = 0: its sign tells the arch up from its
+        # mirror image, ~0 at a state symmetric under z -> -z
+        z = sampler.at(S_samples, names=("x", "q"))["x"][:, 2] / fm.scales.length
+        out["z_mid"] = float(z[len(z) // 2])
+        out["max_abs_z"] = float(np.abs(z).max())
+        if has_eta:
+            problem.residual_norm()  # the active set here
+            out["active"] = problem.active_count()
+            out["max_abs_eta_prime_w"] = float(2.0 * (1.0 - solver.striction_margin()))
+        return out
+
+    settings = ContinuationSettings(ds=ds, ds_min=1e-5, ds_max=ds_max, max_points=main_points,
+                                    t_min=-1.05, t_max=1.0)
+    cont = continuation_class(after, stop_at_mirror)(problem, settings, energy=sampler.energy, observe=observe)
+    with logs.capture() as lines:
+        branches = cont.run()
+        bifs = [sp for sp in cont.specials if sp.kind == "bifurcation" and sp.mode is not None]
+        if bifs:
+            cont.s.max_points = branch_points
+            cont.switch(bifs[0], sign)
+    points = [point_row(p, scale) for b in cont.branches for p in b.points]
+    specials = [{"kind": sp.kind, "branch": sp.branch, "d_over_L": sp.t * scale,
+                 "error": sp.t_error * scale, "negative_before": sp.negative_before,
+                 "negative_after": sp.negative_after, "between": list(sp.between),
+                 "located": sp.state is not None,
+                 "lowest_eigenvalues": (sp.point.eigenvalues[:3] if sp.point else None),
+                 "end_force_y": (sp.point.observables.get("end_force_y") if sp.point else None)}
+                for sp in cont.specials]
+    return {**head, "points": points, "specials": specials,
+            "branches": [{"number": b.number, "points": len(b.points),
+                          "stop_reason": b.stop_reason} for b in cont.branches],
+            "failed_steps": [m for m in lines if "failed" in m][:20],
+            "wall_time_s": time.perf_counter() - t0}
+
+
+def main():
+    logs.configure()
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--case", choices=tuple(SCENE), default="wunderlich")
+    ap.add_argument("--elements", type=int, default=96)
+    ap.add_argument("--width", type=float, default=0.1)
+    ap.add_argument("--bound", type=float, default=0.999)
+    ap.add_argument("--ds", type=float, default=0.02)
+    ap.add_argument("--ds-max", type=float, default=0.05)
+    ap.add_argument("--main-points", type=int, default=40)
+    ap.add_argument("--after", type=int, default=4)
+    ap.add_argument("--branch-points", type=int, default=40)
+    ap.add_argument("--sign", type=float, default=1.0)
+    ap.add_argument("--whole-loop", action="store_true",
+                    help="follow the emanating branch past its mirror-symmetric state")
+    ap.add_argument("--out", default="")
+    args = ap.parse_args()
+    rec = run(args.case, args.elements, args.width, args.bound, args.ds, args.ds_max,
+              args.main_points, args.after, args.branch_points, args.sign,
+              not args.whole_loop)
+    for sp in rec.get("specials", []):
+        print(f"branch {sp['branch']}: {sp['kind']} at d/L = {sp['d_over_L']:.6g} "
+              f"(± {sp['error']:.1e}) {sp['negative_before']} -> {sp['negative_after']}")
+    for b in rec.get("branches", []):
+        print(f"branch {b['number']}: {b['points']} points, stop: {b['stop_reason']}")
+    print(f"wall {rec.get('wall_time_s', 0):.0f} s", rec.get("stage1_failure") or "")
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(json.dumps(rec, indent=1))
+
+
+if __name__ == "__main__":
+    main()
