@@ -113,7 +113,7 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
                                     t_min=-1.05, t_max=1.0)
     cont = continuation_class(after, stop_at_mirror)(problem, settings, energy=sampler.energy, observe=observe)
     with logs.capture() as lines:
-        branches = cont.run()
+        cont.run()
         bifs = [sp for sp in cont.specials if sp.kind == "bifurcation" and sp.mode is not None]
         if bifs:
             cont.s.max_points = branch_points
