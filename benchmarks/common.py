@@ -4,7 +4,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["band_state", "record_rate", "relaxed_mobius", "run_or_stop", "write_results"]
+__all__ = ["band_state", "record_rate", "relaxed_mobius", "run_or_stop", "second_stage",
+           "write_results"]
 
 
 def record_rate(rows, error_key, label):
@@ -41,6 +42,25 @@ def run_or_stop(scene):
             return run(scene, None), None
     except SolveFailure as failure:
         return failure.simulation, str(failure)
+
+
+def second_stage(first, scene):
+    """(fm, solver, sampler, problem) of `scene` started from the converged run `first` (a
+    Simulation on the same mesh) and solved at t = 0: the start of a two-stage benchmark."""
+    from mpi4py import MPI
+    from fem_ribbon.formulation import Formulation
+    from fem_ribbon.observables import Sampler
+    from fem_ribbon.problem import Problem
+    from fem_ribbon.solver import NonlinearSolver
+    fm = Formulation(scene, MPI.COMM_SELF)
+    fm.interpolate_from(first.formulation)
+    solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options)
+    sampler = Sampler(fm)
+    problem = Problem(fm, solver)
+    problem.set_parameter(0.0)
+    ok, *_ = solver.solve()
+    assert ok, "stage 2's start did not converge"
+    return fm, solver, sampler, problem
 
 
 def relaxed_mobius(overrides=()):

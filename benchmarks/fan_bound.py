@@ -19,9 +19,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from mpi4py import MPI
 
-from common import run_or_stop
+from common import run_or_stop, second_stage
 from fem_ribbon import logs
 
 
@@ -48,23 +47,12 @@ def run(case, elements, bound, slope="bounded", ds=0.02, ds_max=0.05, max_points
         eigenvalues=6):
     """Stage 1, then the main branch by arclength; the record."""
     from fem_ribbon.continuation import Continuation, ContinuationSettings
-    from fem_ribbon.formulation import Formulation
-    from fem_ribbon.observables import Sampler
-    from fem_ribbon.problem import Problem
-    from fem_ribbon.solver import NonlinearSolver
     short, second, scale, (t_min, t_max) = scenes(case, elements, bound, slope)
     t0 = time.perf_counter()
     arch, err1 = run_or_stop(short)
     if err1:
         return {"case": case, "elements": elements, "bound": bound, "stage1_failure": err1}
-    fm = Formulation(second, MPI.COMM_SELF)
-    fm.interpolate_from(arch.formulation)
-    solver = NonlinearSolver(fm, second.solver.prefix, second.solver.options)
-    sampler = Sampler(fm)
-    problem = Problem(fm, solver)
-    problem.set_parameter(0.0)
-    ok, *_ = solver.solve()
-    assert ok, "stage 2's start did not converge"
+    fm, solver, sampler, problem = second_stage(arch, second)
     from fem_ribbon import compat
     var = fm.slope.variable
     dofs = fm.space.dofs(var) if var else np.zeros(0, dtype=np.int32)

@@ -24,7 +24,7 @@ import time
 import numpy as np
 from mpi4py import MPI
 
-from common import run_or_stop, write_results
+from common import run_or_stop, second_stage, write_results
 from fem_ribbon import logs
 from korte_branch import CASES
 from korte_twisted_strip import SCENES, stages
@@ -62,10 +62,6 @@ def run(case, elements, delta, turns, ds, ds_max, ds_min, max_points, eigenvalue
         report=print, mesh=None):
     """Stage 1, then the main branch with diagnostics; the record."""
     from fem_ribbon.continuation import Continuation, ContinuationSettings
-    from fem_ribbon.formulation import Formulation
-    from fem_ribbon.observables import Sampler
-    from fem_ribbon.problem import Problem
-    from fem_ribbon.solver import NonlinearSolver
     label, path, overrides = CASES[case]
     overrides = {**overrides, "mesh": {**overrides.get("mesh", {}), **(mesh or {}),
                                        "elements": elements}}
@@ -75,14 +71,7 @@ def run(case, elements, delta, turns, ds, ds_max, ds_min, max_points, eigenvalue
     arch, err1 = run_or_stop(short)
     if err1:
         return {"label": label, "stage1_failure": err1}
-    fm = Formulation(twist, MPI.COMM_SELF)
-    fm.interpolate_from(arch.formulation)
-    solver = NonlinearSolver(fm, twist.solver.prefix, twist.solver.options)
-    sampler = Sampler(fm)
-    problem = Problem(fm, solver)
-    problem.set_parameter(0.0)
-    ok, *_ = solver.solve()
-    assert ok, "stage 2's start did not converge"
+    fm, solver, sampler, problem = second_stage(arch, twist)
     stations = np.linspace(0.0, sampler.length, 40 * elements + 1)
     settings = ContinuationSettings(ds=ds, ds_min=ds_min, ds_max=ds_max, max_points=max_points,
                                     t_min=-0.05, t_max=1.0, locate=True, eigenvalues=eigenvalues,

@@ -16,9 +16,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from mpi4py import MPI
 
-from common import run_or_stop
+from common import run_or_stop, second_stage
 from fem_ribbon import logs
 
 DELTA = 0.2
@@ -73,10 +72,7 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
         after=4, branch_points=40, sign=1.0, stop_at_mirror=True):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
     from fem_ribbon.continuation import ContinuationSettings
-    from fem_ribbon.formulation import Formulation
-    from fem_ribbon.observables import Sampler, observe as observe_scene
-    from fem_ribbon.problem import Problem
-    from fem_ribbon.solver import NonlinearSolver
+    from fem_ribbon.observables import observe as observe_scene
     short, second, scale = scenes(case, elements, width, bound)
     head = {"case": case, "elements": elements, "width": width if case == "wunderlich" else None,
             "bound": bound if case == "wunderlich" else None, "delta_over_L": DELTA,
@@ -85,14 +81,7 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
     arch, err1 = run_or_stop(short)
     if err1:
         return {**head, "stage1_failure": err1}
-    fm = Formulation(second, MPI.COMM_SELF)
-    fm.interpolate_from(arch.formulation)
-    solver = NonlinearSolver(fm, second.solver.prefix, second.solver.options)
-    sampler = Sampler(fm)
-    problem = Problem(fm, solver)
-    problem.set_parameter(0.0)
-    ok, *_ = solver.solve()
-    assert ok, "stage 2's start did not converge"
+    fm, solver, sampler, problem = second_stage(arch, second)
     S_samples = list(np.linspace(0.0, 1.0, 33) * sampler.length)
     has_eta = fm.slope.variable is not None if fm.slope is not None else False
 
