@@ -54,6 +54,20 @@ def striction_limit_note(slope):
             f"(max |eta' W| = {slope:.6g} of 2): the limit of the developable model")
 
 
+def symmetric_start_note(scene, steps):
+    """Why a planar scene's first step fails from a straight start that its whole path keeps
+    an equilibrium (fem_ribbon.plane.mirror_symmetric), and what leaves it."""
+    if steps or scene.model != "planar":
+        return ""
+    from .plane import mirror_symmetric
+    if not mirror_symmetric(scene):
+        return ""
+    return ("; the straight start is an equilibrium of this whole path (no perturbation, every "
+            "end load along the axis), and the planar model takes no symmetry-breaking step: "
+            "give initial.perturbation (about e_y) to buckle it, or use model = 'rod' (or "
+            "'auto', which does)")
+
+
 def closure_start_note(scene, steps):
     """Why a closed scene's first step fails from the straight start, and the start it needs;
     for a ribbon band with two or more half-turns, that none exists yet."""
@@ -487,7 +501,7 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
                        "branch), continuation.method = 'arclength' follows it round"
                        if not striction and slope <= 2.0 * (1.0 - STRICTION_NEAR)
                        and scene.ramps else "")
-                    + closure_start_note(scene, steps),
+                    + closure_start_note(scene, steps) + symmetric_start_note(scene, steps),
                     reason=snes_reason_name(reason), step=len(steps) + 1, t=t_new, residual=res)
                 err.steps = steps
                 err.striction = bool(striction or striction_limit_note(slope))

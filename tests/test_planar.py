@@ -149,3 +149,14 @@ def test_auto_takes_the_rod_for_a_straight_start_that_must_buckle():
 def test_planar_refuses_a_scene_that_leaves_the_plane(over, key):
     with pytest.raises(SceneError, match=key.replace(".", r"\.")):
         scene_from_dict(_elastica(model="planar", **over))
+
+
+def test_planar_failure_from_a_symmetric_straight_start_says_what_leaves_it():
+    """model = "planar" on the unperturbed compressed column: the first step fails (an
+    inextensible straight column cannot shorten without bending: Newton's matrix is singular
+    there) and the message names initial.perturbation and the models that break the symmetry."""
+    from fem_ribbon.solver import SolveFailure
+    d = _elastica(model="planar", mesh={"elements": 8, "degree": 2})
+    d["initial"] = {}
+    with pytest.raises(SolveFailure, match=r"initial\.perturbation.*model = 'rod'"):
+        run(scene_from_dict(d))
