@@ -73,7 +73,10 @@ CASES = {
     "elastica": Case(
         "elastica", ELASTICA, (),
         (Disc("P1", 1, (), (64, 128, 256)), Disc("P2", 2, (), (32, 64, 128)),
-         Disc("P3", 3, (), (16, 32, 64), (16, 32))),
+         Disc("P3", 3, (), (16, 32, 64), (16, 32)),
+         # the planar reduction (x in the plane, one angle: fem_ribbon.planar) of the same scene
+         Disc("planar P2", 2, ("model=planar",), (8, 16, 32)),
+         Disc("planar P3", 3, ("model=planar",), (8, 16, 32))),
         "closed form", "max relative error of P/P_E, Delta/L, w_mid/L over the 12-step path "
         "(closed form at the computed end rotation)", cold_disc="P3"),
     "helix": Case(
@@ -92,8 +95,14 @@ CASES = {
         # no P3: mesh.eta_slope = "tanh" needs degree <= 2; at P3 eta' crossed |eta' W| = 2
         # between the collocation points and U fell below the P2 limit (results/mobius_p3.md)
         (Disc("P2", 2, (), (64, 128, 256, 512)),
-         Disc("P2 graded", 2, (f"mesh.refine_at={HALF_L}", "mesh.grading=2"), (32, 64, 128))),
-        "richardson", "relative error of U = 2E/(D W), relaxed from the Ritz start", "P2"),
+         Disc("P2 graded", 2, (f"mesh.refine_at={HALF_L}", "mesh.grading=2"), (32, 64, 128)),
+         # the route of benchmarks/results/mobius_speed.md: the bounded slope (order 4 graded),
+         # graded at the flat point, the start relaxed on 32 elements (mesh.sequence)
+         Disc("P2 bounded graded seq", 2, ("mesh.eta_slope=bounded", "mesh.slope_bound=0.999999",
+                                          f"mesh.refine_at={HALF_L}", "mesh.grading=2",
+                                          "mesh.sequence=[32]"), (64, 128, 256))),
+        "richardson", "relative error of U = 2E/(D W), relaxed from the Ritz start",
+        "P2 bounded graded seq"),
 }
 
 

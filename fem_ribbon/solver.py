@@ -9,6 +9,7 @@ import logging
 import time
 
 import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
 import basix
@@ -36,6 +37,11 @@ DEFAULT_OPTIONS = {
     # hundred P1 elements on); memory is no concern at these sizes
     "mat_mumps_icntl_14": 100,
 }
+# MUMPS's workspace errors (INFOG(1) = -8, -9: integer, real workarray too small), which a
+# larger ICNTL(14) (the workspace's relaxation, %) cures: NonlinearSolver.solve doubles it, up
+# to MUMPS_WORKSPACE_MAX, and solves again, rather than ask the user
+MUMPS_WORKSPACE_ERRORS = (-8, -9)
+MUMPS_WORKSPACE_MAX = 3200
 
 
 # a failure whose last converged step has 1 - |eta' W|/2 below this says the striction line stopped it
@@ -218,6 +224,7 @@ class NonlinearSolver:
         """Forget the history, timings and counts of earlier solves (a new run on this solver)."""
         self.history = []
         self.last_error = None  # a PETSc error raised inside the last solve, as text
+        self.last_infog = None  # MUMPS (INFOG(1), INFOG(2)) of the last failed factorization
         self.domain_violations = 0
         self.solve_time = 0.0
         self.assembly_calls = 0
@@ -307,12 +314,18 @@ class NonlinearSolver:
         compat.assemble_matrix(J, self.J_form, bcs=self.fm.bcs)
         J.assemble()
 
-    def _factorization_error(self):
-        """What MUMPS said about a failed factorization (INFOG(1), INFOG(2)), or None."""
+    def _factorization_info(self):
+        """MUMPS's (INFOG(1), INFOG(2)) of the last factorization, or None."""
         try:
             F = self.snes.getKSP().getPC().getFactorMatrix()
-            info = F.getMumpsInfog(1), F.getMumpsInfog(2)
+            return F.getMumpsInfog(1), F.getMumpsInfog(2)
         except PETSc.Error:  # another direct solver, or no factorization yet
+            return None
+
+    def _factorization_error(self):
+        """What MUMPS said about a failed factorization (INFOG(1), INFOG(2)), or None."""
+        info = self._factorization_info()
+        if info is None:
             return None
         meaning = {-9: "workspace too small: raise solver.options.mat_mumps_icntl_14 (a "
                        "percentage, e.g. 200)",
@@ -329,7 +342,33 @@ class NonlinearSolver:
 
     def solve(self, max_it=None):
         """One Newton solve from the current state (at most `max_it` iterations, if given, else
-        the options'); returns (converged, iterations, residual, SNES reason)."""
+        the options'); returns (converged, iterations, residual, SNES reason).  A factorization
+        that ran out of MUMPS workspace is repeated with twice the workspace."""
+        while True:
+            result = self._solve(max_it)
+            if not (result[3] == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE
+                    and self._more_workspace()):
+                return result
+
+    def _more_workspace(self):
+        """Double ICNTL(14) after a MUMPS workspace error; False if there was none (on any
+        rank) or the workspace is at MUMPS_WORKSPACE_MAX."""
+        info = self.last_infog
+        short = info is not None and info[0] in MUMPS_WORKSPACE_ERRORS
+        if not self.fm.comm.allreduce(bool(short), op=MPI.LOR):
+            return False
+        opts, key = PETSc.Options(), self.prefix + "mat_mumps_icntl_14"
+        now = int(opts.getInt(key, 100))
+        if now >= MUMPS_WORKSPACE_MAX:
+            return False
+        opts[key] = min(2 * now, MUMPS_WORKSPACE_MAX)
+        self.options["mat_mumps_icntl_14"] = str(opts[key])
+        log.debug(f"fem_ribbon: MUMPS workspace too small (INFOG(1) = {info and info[0]}): "
+                  f"ICNTL(14) {now} -> {opts[key]}, solving again")
+        return True
+
+    def _solve(self, max_it):
+        """One Newton solve (solve, without the workspace retries)."""
         self.history = []
         t0 = time.perf_counter()
         self.fm.u.vector.copy(self.x)
@@ -346,7 +385,9 @@ class NonlinearSolver:
         finally:
             self.snes.setTolerances(max_it=limit)
         self.solve_time += time.perf_counter() - t0
+        self.last_infog = None
         if reason == PETSc.SNES.ConvergedReason.DIVERGED_LINEAR_SOLVE:
+            self.last_infog = self._factorization_info()  # gone once the KSP is reset
             self.last_error = self._factorization_error() or self.last_error
             # a failed factorization leaves the PC marked as failed, and every later solve of
             # this SNES would fail at once (as every smaller increment of a retry did): reset it

@@ -30,3 +30,19 @@ def test_solve_after_a_singular_newton_matrix():
     solver.snes.setJacobian(solver._J, solver.A)
     ok, its, residual, reason = solver.solve()
     assert ok and reason > 0, (its, residual, reason)
+
+
+def test_mumps_workspace_error_is_retried_with_more_workspace():
+    """MUMPS's workspace estimate falls short for the elastica on 256 P1 elements (INFOG(1) =
+    -9 with ICNTL(14) = 100): the solver doubles ICNTL(14) and solves again, so the path
+    converges without the user raising it (and the scene's options record what was used)."""
+    import tomllib
+    from conftest import ROOT
+    from fem_ribbon.scene import scene_from_dict
+    from fem_ribbon.simulation import run
+    d = tomllib.loads((ROOT / "demos/elastica/elastica.toml").read_text())
+    d["mesh"] = {"elements": 256, "degree": 1}
+    d["output"] = dict(d["output"], picture=False, xdmf=False)
+    sim = run(scene_from_dict(d))
+    assert sim.summary["converged"]
+    assert int(sim.solver.options["mat_mumps_icntl_14"]) > 100
