@@ -248,8 +248,9 @@ def twisted_bvp(sim, tols, reference):
 
 # -- the CLI's process wall time -------------------------------------------------------
 
-def cli_wall(elements, degree, repeats):
-    """Wall time of `fem-ribbon run` on the elastica (warm cache), outputs on and off."""
+def cli_wall(elements, degree, repeats, sets=()):
+    """Wall time of `fem-ribbon run` on the elastica (warm cache), outputs on and off; `sets`:
+    the discretisation's own --set overrides (e.g. model=planar)."""
     out = {}
     for label, extra in (("with picture and XDMF", []),
                          ("outputs off", ["--set", "output.picture=false",
@@ -259,6 +260,7 @@ def cli_wall(elements, degree, repeats):
             with tempfile.TemporaryDirectory() as d:
                 cmd = [sys.executable, "-m", "fem_ribbon", "run", str(ELASTICA), "--out", d,
                        "--set", f"mesh.elements={elements}", "--set", f"mesh.degree={degree}"]
+                cmd += [a for s in sets for a in ("--set", s)]
                 t0 = time.perf_counter()
                 r = subprocess.run(cmd + extra, env=dict(os.environ, PYTHONPATH=str(ROOT)),
                                    capture_output=True, text=True, cwd=ROOT)
@@ -274,7 +276,7 @@ def cli_wall(elements, degree, repeats):
     subprocess.run([sys.executable, "-c", "import fem_ribbon.simulation"],
                    env=dict(os.environ, PYTHONPATH=str(ROOT)), check=True, cwd=ROOT)
     out["import_fem_ribbon_simulation_s"] = time.perf_counter() - t0
-    out["elements"], out["degree"] = elements, degree
+    out["elements"], out["degree"], out["sets"] = elements, degree, list(sets)
     return out
 
 
@@ -390,7 +392,9 @@ def main():
     if "elastica" in names and not args.quick:
         best = fastest(data["cases"]["elastica"]["rows"], 1e-7, "solve_s")
         if best is not None:
-            data["elastica_cli"] = cli_wall(best["elements"], best["degree"], repeats=3)
+            disc = next(d for d in CASES["elastica"].discs if d.label == best["disc"])
+            data["elastica_cli"] = cli_wall(best["elements"], best["degree"], repeats=3,
+                                            sets=disc.overrides)
     data["machine"]["load_average_end"] = os.getloadavg()
     data["total_wall_s"] = time.perf_counter() - t_start
     out = Path(args.out_dir)

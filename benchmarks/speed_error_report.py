@@ -97,7 +97,8 @@ def _goals(data):
             bare, full = cli["outputs off"], cli["with picture and XDMF"]
             lines.append(
                 f"  Process wall time of `fem-ribbon run demos/elastica/elastica.toml --set "
-                f"mesh.elements={cli['elements']} --set mesh.degree={cli['degree']}` (warm JIT "
+                f"mesh.elements={cli['elements']} --set mesh.degree={cli['degree']}"
+                + "".join(f" --set {s}" for s in cli.get("sets", ())) + "` (warm JIT "
                 f"cache, min of {len(bare['wall_s'])}): outputs off (`output.picture=false`, "
                 f"`output.xdmf=false`) {bare['min_s']:.2f} s (target < {CLI_BARE_S} s: "
                 f"{'met' if bare['min_s'] < CLI_BARE_S else 'NOT met'}); with picture and XDMF "
