@@ -178,12 +178,13 @@ def resolve_auto(given, validate):
     if reasons:
         return _chosen(wund, "wunderlich", "; ".join(reasons))
     why_not_rod = planar(wund)
-    if why_not_rod is None and _symmetric(wund) is not None:
+    symmetric = _symmetric(wund) if why_not_rod is None else None
+    if symmetric is not None:
         rod = validate(_rod_dict(wund, given))
         return _chosen(rod, "rod", "planar bending about d1 = e_y guaranteed by the scene "
                        "(loads, supports and start symmetric under y -> −y, eta not "
                        "prescribed): eta = 0, omega3 = 0, and Wunderlich's energy is the rod's "
-                       f"with B1 = D W; not the planar reduction: {_symmetric(wund)}")
+                       f"with B1 = D W; not the planar reduction: {symmetric}")
     if why_not_rod is None:
         # the planar reduction, not the 3D rod: the same equilibria (omega2 = omega3 = 0 along
         # the path) for a fraction of the unknowns.  planar() has already refused a stability

@@ -32,6 +32,16 @@ def _outside_mpi():
     return dict(os.environ)
 
 
+def _mpirun_two(*args):
+    """python ARGS on 2 ranks (skipped without mpirun), in the environment as given."""
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        pytest.skip("mpirun not installed")
+    return subprocess.run([mpirun, "-n", "2", "--oversubscribe", "env", f"PYTHONPATH={ROOT}",
+                           sys.executable, *args], capture_output=True, text=True, cwd=ROOT,
+                          timeout=600, env=_outside_mpi())
+
+
 START = """
 import json, os, sys
 from fem_ribbon import startup
@@ -76,14 +86,9 @@ def test_nothing_is_set_when_mpi_is_already_initialised():
 
 @pytest.mark.mpi
 def test_under_mpirun_nothing_is_set_and_the_ranks_communicate(tmp_path):
-    mpirun = shutil.which("mpirun")
-    if mpirun is None:
-        pytest.skip("mpirun not installed")
     script = tmp_path / "start.py"
     script.write_text(START)
-    r = subprocess.run([mpirun, "-n", "2", "--oversubscribe", "env", f"PYTHONPATH={ROOT}",
-                        sys.executable, str(script), str(tmp_path)], capture_output=True,
-                       text=True, cwd=ROOT, timeout=300, env=_outside_mpi())
+    r = _mpirun_two(str(script), str(tmp_path))
     assert r.returncode == 0, r.stderr[-3000:]
     outs = [json.loads((tmp_path / f"rank{i}.json").read_text()) for i in range(2)]
     for out in outs:
@@ -93,16 +98,11 @@ def test_under_mpirun_nothing_is_set_and_the_ranks_communicate(tmp_path):
 @pytest.mark.mpi
 def test_the_command_line_runs_under_mpirun(tmp_path):
     """fem-ribbon run on 2 ranks after startup.start(): the partitioned solve converges."""
-    mpirun = shutil.which("mpirun")
-    if mpirun is None:
-        pytest.skip("mpirun not installed")
     out = tmp_path / "el"
-    r = subprocess.run([mpirun, "-n", "2", "--oversubscribe", "env", f"PYTHONPATH={ROOT}",
-                        sys.executable, "-m", "fem_ribbon", "run",
-                        str(ROOT / "demos" / "elastica" / "elastica.toml"), "--out", str(out),
-                        "--set", "mesh.elements=8", "--set", "load.steps=2",
-                        "--set", "output.picture=false", "--set", "output.xdmf=false"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=600, env=_outside_mpi())
+    r = _mpirun_two("-m", "fem_ribbon", "run",
+                    str(ROOT / "demos" / "elastica" / "elastica.toml"), "--out", str(out),
+                    "--set", "mesh.elements=8", "--set", "load.steps=2",
+                    "--set", "output.picture=false", "--set", "output.xdmf=false")
     assert r.returncode == 0, r.stderr[-3000:]
     s = json.loads((out / "summary.json").read_text())
     assert s["converged"] and s["mpi_ranks"] == 2
