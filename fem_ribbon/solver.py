@@ -22,7 +22,7 @@ from .stepsize import Stepsize
 log = logging.getLogger(__name__)
 
 __all__ = ["SolveFailure", "NonlinearSolver", "LoadStep", "run_load_path", "DEFAULT_OPTIONS",
-           "snes_reason_name", "striction_limit_note", "snap_note"]
+           "snes_reason_name", "striction_limit_note", "snap_note", "held_curved_start_note"]
 
 DEFAULT_OPTIONS = {
     "snes_type": "newtonls",
@@ -72,6 +72,20 @@ def symmetric_start_note(scene, steps):
             "end load along the axis), and the planar model takes no symmetry-breaking step: "
             "give initial.perturbation (about e_y) to buckle it, or use model = 'rod' (or "
             "'auto', which does)")
+
+
+def held_curved_start_note(scene, steps):
+    """Why the first step fails from the flat start of a curved ribbon held at both ends, and
+    the scene that solves instead."""
+    if steps or scene.closure.closed or not twist_indeterminate(scene):
+        return ""
+    return ("; the start is a flat ribbon with a curved centre-line (ribbon.geodesic_curvature) "
+            "held at both ends: it is rigid in its plane (its ends move apart only to second "
+            "order in the out-of-plane deflection), its twisting moment M3 and in-plane forces "
+            "are statically indeterminate and eta is undetermined there, so Newton finds no "
+            "first step, and fem_ribbon has no automatic start for it yet: pull it with one end "
+            "free instead, end.type = 'free' with a dead end.force that has a component out of "
+            "the plane (e_z), as demos/kirigami/kirigami.toml does")
 
 
 def closure_start_note(scene, steps):
@@ -541,8 +555,9 @@ def run_load_path(formulation, solver, scene, actions=None, stops=(), t_end=1.0)
                     + ("; if the path meets a fold here (the load cannot grow further on this "
                        "branch), continuation.method = 'arclength' follows it round"
                        if not striction and slope <= 2.0 * (1.0 - STRICTION_NEAR)
-                       and scene.ramps else "")
-                    + closure_start_note(scene, steps) + symmetric_start_note(scene, steps),
+                       and scene.ramps and not held_curved_start_note(scene, steps) else "")
+                    + closure_start_note(scene, steps) + symmetric_start_note(scene, steps)
+                    + held_curved_start_note(scene, steps),
                     reason=snes_reason_name(reason), step=len(steps) + 1, t=t_new, residual=res)
                 err.steps = steps
                 err.striction = bool(striction or striction_limit_note(slope))
