@@ -11,8 +11,8 @@
 # Paper cut along lines unfolds into a 3D shape when pulled (§ ssec:cutouts, figure Fig9): a
 # strip patched from rectangular pieces "can be viewed as a single strip having a variable
 # width and a zigzagging center-line", and a spiral cut (Fig9a) is a strip whose centre-line
-# curvature varies monotonically.  In both the centre-line is not a geodesic of the deformed
-# surface's plane of cut: it keeps the geodesic curvature $\kappa_g(S)$ of the cut.  This demo
+# curvature varies monotonically.  In both the centre-line is not a geodesic: on the deformed
+# surface it keeps the geodesic curvature $\kappa_g(S)$ of the cut.  This demo
 # solves two such general ribbons, given by tables of $\kappa_g(S)$ and of the edge offsets
 # $w_\pm(S)$:
 #
@@ -52,14 +52,17 @@
 # $\propto \omega_1^2$), and the first step from rest has to find it.  To first order in the
 # load the internal moment is the statically determined one, and the pointwise stationarity of
 # Sadowsky's density in $(\omega_1, \eta)$ gives $\eta^2 M_3 + 2\eta M_1 - M_3 = 0$: the
-# generatrices bisect the moment's direction in the $(d_1, d_3)$ plane.  Where that moment is
-# a pure twist ($M_1 = 0$) the root $\eta = \pm 1$ flips sign, and with the $\eta'$ term of
-# Wunderlich's energy the striction line reaches the edges there.  A force $F e_z$ at the end
-# gives $M_1 = -F\,r\cdot d_3$, $r$ the chord from $S$ to the end: no pure twist as long as that
-# chord stays within 90° of the tangent, which is why this spiral turns through 83° only
-# (1.5 turns of an Archimedean spiral, $\kappa_g$ from 7.4 to 13 /m, did not converge from
-# rest, nor did arcs of constant $\kappa_g$ = 3 or 8 /m over $L$; the zig-zag's chord keeps
-# within 50° of its tangent).
+# generatrix bisects the angle between $d_1$ and the moment's component in the $(d_1, d_3)$
+# plane (or is perpendicular to that bisector, the other root).  Where that moment is a pure
+# twist ($M_1 = 0$) both roots are $\eta = \pm 1$, and the root of smaller $|\eta|$ jumps from
+# one to the other as $M_1$ changes sign; the $\eta'$ term of Wunderlich's energy would turn the
+# jump into a layer where the striction line reaches the edges.  That is how we read the
+# failures below.  A force $F e_z$ at the end gives $M_1 \propto F\,r\cdot d_3$, $r$ the chord
+# from $S$ to the end: no pure twist as long as that
+# chord stays within 90° of the tangent, which is why this spiral turns through 83° only (its
+# chord stays within 30° of the tangent, the zig-zag's within 66°).  Near or past 90° the runs
+# did not converge from rest: an arc of constant $\kappa_g$ = 3 /m over $L$ (86°), one of
+# 8 /m, and 1.5 turns of an Archimedean spiral ($\kappa_g$ from 7.4 to 13 /m).
 #
 # The strip **clamped at both ends and pulled apart** is what one would try first, and it does
 # not solve yet: a flat curved strip held at both ends is rigid in its plane (its ends move
