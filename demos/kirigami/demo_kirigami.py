@@ -155,9 +155,11 @@ assert all(b[5][2] > a[5][2] > 0.0 for a, b in zip(spiral_rows, spiral_rows[1:])
 #
 # Along a path of equilibria under a dead end force $F(t)$ the elastic energy grows by the
 # force's work, $dE = F\cdot dx(L)$ (the constraints do no work), so
-# $E = \int_0^{F} F\cdot dx(L)$.  The load steps give $F$ and $x(L)$ at every step of the full
-# run; Simpson's rule on these (an even number of equal steps in $F$, error $O(\Delta F^4)$) is
-# an estimate of $E$ independent of the energy functional the solver evaluates.
+# $E = \int_0^{F} F\cdot dx(L)$.  With $F = t F_1$ linear in the load fraction $t$, by parts,
+# $E = F_1\cdot\Delta x(1) - F_1\cdot\int_0^1 \Delta x(t)\,dt$, $\Delta x(t)$ the end's
+# displacement from rest, and $\int dt$ by Simpson's rule on the load steps of the level-1 run
+# (their $t$ need not be equally spaced: the zig-zag's first step was cut back): an estimate
+# of $E$ from the end's path alone, independent of the energy functional the solver evaluates.
 
 # +
 def work(sim, scene):
