@@ -77,7 +77,9 @@ def symmetric_start_note(scene, steps):
 def held_curved_start_note(scene, steps):
     """Why the first step fails from the flat start of a curved ribbon held at both ends, and
     the scene that solves instead."""
-    if steps or scene.closure.closed or not twist_indeterminate(scene):
+    i = scene.initial
+    flat_start = i.shape == "reference" and i.perturbation == 0.0 and i.eta == 0.0
+    if steps or scene.closure.closed or not flat_start or not twist_indeterminate(scene):
         return ""
     return ("; the start is a flat ribbon with a curved centre-line (ribbon.geodesic_curvature) "
             "held at both ends: it is rigid in its plane (its ends move apart only to second "

@@ -61,12 +61,14 @@ def test_clamped_clamped_curved_pull_fails_and_names_the_scene_that_solves():
 
 
 def test_the_held_curved_note_is_for_curved_ribbons_held_at_both_ends_only():
-    """Not for a free end, a straight strip, a rod, or once a step has converged."""
+    """Not for a free end, a straight strip, a rod, a start off the flat reference, or once a
+    step has converged."""
     curved = load_scene(DEMO / "kirigami_clamped.toml")
     assert held_curved_start_note(curved, []) and not held_curved_start_note(curved, [object()])
     free = load_scene(DEMO / "kirigami.toml")
     push = ["load.ramp=[{parameter='end.displacement', start=[0, 0, 0], stop=[-0.1, 0, 0]}]"]
     straight = load_scene(DEMO / "kirigami_clamped.toml", ["ribbon.geodesic_curvature=0.0"] + push)
     rod = load_scene(DEMO / "kirigami_clamped.toml", ["model=rod"] + push)  # a straight rod
-    for s in (free, straight, rod):
+    perturbed = load_scene(DEMO / "kirigami_clamped.toml", ["initial.perturbation=0.1"])
+    for s in (free, straight, rod, perturbed):
         assert held_curved_start_note(s, []) == ""
