@@ -1,0 +1,191 @@
+"""Benchmark (issue #10, benchmark 3): the lateral snap-through in Sadowsky's limit, with the
+generatrix slope eta (mesh.eta_variable = "slope", strain_penalty 1) or its angle theta
+(mesh.eta_variable = "angle": eta = tan theta, omega1 = mu cos²theta, omega3 = mu sin theta
+cos theta, e = (D W/2) mu², regular where the generatrix turns through the tangent).
+
+The same two stages as benchmarks/snap_through_bounded.py (shorten by Delta/L = 0.2, then the
+far end along e_y by d, pseudo-arclength in d), its Capped continuation and point rows; each
+point adds what tells the two formulations apart along the branch:
+- min |omega1| L and |omega3| L where it is reached, max |eta| (the slope; |tan theta|
+  for the angle), min |cos theta| and the largest |theta| (angle only), max |mu| L;
+- z_mid, the midspan height (its sign tells the arch from its mirror image).
+    PYTHONPATH=$PWD:$PWD/benchmarks /work/main/.venv/bin/python benchmarks/snap_through_sadowsky.py \
+        --variable angle --elements 48 [--out benchmarks/results/snap_sadowsky_runs/angle_N48.json]
+"""
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from common import run_or_stop, second_stage
+from fem_ribbon import logs
+from snap_through_bounded import DELTA, continuation_class, point_row
+
+SAMPLES = 961  # stations along the strip for the extrema of the strains and of the generatrix
+
+
+def scenes(variable, elements, penalty, model="sadowsky"):
+    """Stage 1 and stage 2 scenes of Sadowsky's model (or the corrected one, which has no
+    generatrix variable), and d_max (t = 1)."""
+    import tempfile
+    from snap_through import SCENES, stages
+    overrides = {"mesh.elements": elements, "mesh.strain_penalty": penalty}
+    path = SCENES / "snap_through_sadowsky.toml"
+    if model == "sadowsky":
+        overrides["mesh.eta_variable"] = variable
+    else:  # the same scene file with its model replaced
+        text = path.read_text().replace('model = "sadowsky"', f'model = "{model}"')
+        path = Path(tempfile.mkdtemp()) / path.name
+        path.write_text(text)
+    d_max = round(0.95 * np.sqrt(1.0 - (1.0 - DELTA) ** 2), 3)  # short of the chord limit
+    short, second = stages(path, overrides, DELTA, d_max, 10)
+    return short, second, d_max
+
+
+def generatrix(sampler, fm, S, profiles=False):
+    """The strains' and the generatrix's extrema along the strip (lengths in L)."""
+    angle = "theta" in fm.index
+    names = ("x", "q", "omega") + (("theta", "mu") if angle else ("eta",) if fm.has_eta else ())
+    v = sampler.at(S, names=names)
+    L = fm.scales.length
+    w1, w3 = v["omega"][:, 0] * L, v["omega"][:, 2] * L
+    i = int(np.argmin(np.abs(w1)))
+    out = {"min_abs_omega1_L": float(abs(w1[i])), "omega3_L_at_min_omega1": float(w3[i]),
+           "S_at_min_omega1": float(S[i] / L)}
+    if angle:
+        th = v["theta"][:, 0]
+        c = np.cos(th)
+        j = int(np.argmin(np.abs(c)))
+        out.update(max_abs_theta=float(np.abs(th).max()), min_abs_cos_theta=float(abs(c[j])),
+                   S_at_min_cos_theta=float(S[j] / L),
+                   max_abs_eta=float(np.abs(np.tan(th)).max()),
+                   max_abs_mu_L=float(np.abs(v["mu"][:, 0]).max() * L))
+    elif not fm.has_eta:  # sadowsky_corrected: where |tau| > |kappa| (its twist-only region)
+        ratio = np.abs(w3) / np.maximum(np.abs(w1), np.finfo(float).tiny)
+        out["max_abs_eta"] = float(ratio.max())
+        out["region2_fraction"] = float(np.mean(np.abs(w3) > np.abs(w1)))
+    else:
+        out["max_abs_eta"] = float(np.abs(v["eta"]).max())
+        out["S_at_max_eta"] = float(S[int(np.argmax(np.abs(v["eta"])))] / L)
+    if profiles:  # every 20th station: omega1 L, omega3 L, and eta (tan theta for the angle)
+        eta = np.tan(v["theta"][:, 0]) if angle else v.get("eta", w3 / w1)
+        out["profile"] = {"S": (S[::20] / L).tolist(), "omega1_L": w1[::20].tolist(),
+                          "omega3_L": w3[::20].tolist(), "eta": np.asarray(eta)[::20].tolist()}
+    return out
+
+
+def jumps(sampler, fm):
+    """The sign changes of omega1 at element boundaries (where the DG strains jump): position,
+    omega1 L and omega3 L either side, and the jump of H = e − M1 omega1 − M3 omega3 over the
+    mean of e, the energy-momentum (Weierstrass–Erdmann) condition a jump free to move meets:
+    [H] = 0 there, and [H] ≠ 0 is the force with which the mesh holds the jump in place."""
+    from fem_ribbon.energy import ribbon_energy_density
+    L = fm.scales.length
+    nodes = np.linspace(0.0, 1.0, fm.scene.mesh.elements + 1)[1:-1] * sampler.length
+    eps = 1e-9 * sampler.length
+    side = [sampler.at(nodes + s, names=("x", "q", "omega", "M")) for s in (-eps, eps)]
+    DW = fm.user_scene.ribbon.bending_modulus * fm.user_scene.ribbon.width
+
+    def H(v):
+        w1, w3 = v["omega"][:, 0], v["omega"][:, 2]
+        e = 0.5 * DW * (w1**2 + w3**2) ** 2 / w1**2
+        return e - v["M"][:, 0] * w1 - v["M"][:, 2] * w3, e
+
+    (Hm, em), (Hp, ep) = H(side[0]), H(side[1])
+    mean_e = 0.5 * sampler.energy() / sampler.length  # (E / L)/2: a scale of e
+    out = []
+    for i in np.flatnonzero(np.sign(side[0]["omega"][:, 0]) != np.sign(side[1]["omega"][:, 0])):
+        out.append({"S": float(nodes[i] / L),
+                    "omega1_L": [float(side[0]["omega"][i, 0] * L), float(side[1]["omega"][i, 0] * L)],
+                    "omega3_L": [float(side[0]["omega"][i, 2] * L), float(side[1]["omega"][i, 2] * L)],
+                    "M1_jump_over_DW": float((side[1]["M"][i, 0] - side[0]["M"][i, 0]) / DW),
+                    "M3_jump_over_DW": float((side[1]["M"][i, 2] - side[0]["M"][i, 2]) / DW),
+                    "H_jump_over_e": float((Hp[i] - Hm[i]) / mean_e)})
+    return out
+
+
+def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, after=4,
+        branch_points=40, sign=1.0, stop_at_mirror=True, model="sadowsky", profiles=False):
+    """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
+    from fem_ribbon.continuation import ContinuationSettings
+    from fem_ribbon.observables import observe as observe_scene
+    short, second, scale = scenes(variable, elements, penalty, model)
+    head = {"case": model, "variable": variable if model == "sadowsky" else None, "elements": elements,
+            "strain_penalty": penalty, "delta_over_L": DELTA, "d_max": scale}
+    t0 = time.perf_counter()
+    arch, err1 = run_or_stop(short)
+    if err1:
+        return {**head, "stage1_failure": err1}
+    fm, solver, sampler, problem = second_stage(arch, second)
+    S = np.linspace(0.0, 1.0, SAMPLES) * sampler.length
+
+    def observe():
+        out = {"end_force_y": observe_scene(sampler, ["end_force"], second)["end_force"][1]}
+        z = sampler.at(S[::30], names=("x", "q"))["x"][:, 2] / fm.scales.length
+        out["z_mid"] = float(z[len(z) // 2])
+        out["max_abs_z"] = float(np.abs(z).max())
+        out.update(generatrix(sampler, fm, S, profiles))
+        if model == "sadowsky":
+            out["jumps"] = jumps(sampler, fm)
+        return out
+
+    settings = ContinuationSettings(ds=ds, ds_min=1e-5, ds_max=ds_max, max_points=main_points,
+                                    t_min=-1.05, t_max=1.0)
+    cont = continuation_class(after, stop_at_mirror)(problem, settings, energy=sampler.energy,
+                                                     observe=observe)
+    with logs.capture() as lines:
+        cont.run()
+        bifs = [sp for sp in cont.specials if sp.kind == "bifurcation" and sp.mode is not None]
+        if bifs and branch_points:
+            cont.s.max_points = branch_points
+            cont.switch(bifs[0], sign)
+    points = [point_row(p, scale) for b in cont.branches for p in b.points]
+    specials = [{"kind": sp.kind, "branch": sp.branch, "d_over_L": sp.t * scale,
+                 "error": sp.t_error * scale, "negative_before": sp.negative_before,
+                 "negative_after": sp.negative_after, "between": list(sp.between),
+                 "located": sp.state is not None,
+                 "lowest_eigenvalues": (sp.point.eigenvalues[:3] if sp.point else None),
+                 "end_force_y": (sp.point.observables.get("end_force_y") if sp.point else None)}
+                for sp in cont.specials]
+    return {**head, "points": points, "specials": specials,
+            "branches": [{"number": b.number, "points": len(b.points),
+                          "stop_reason": b.stop_reason} for b in cont.branches],
+            "failed_steps": [m for m in lines if "failed" in m][:20],
+            "wall_time_s": time.perf_counter() - t0}
+
+
+def main():
+    logs.configure()
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--model", choices=("sadowsky", "sadowsky_corrected"), default="sadowsky")
+    ap.add_argument("--variable", choices=("slope", "angle"), default="angle")
+    ap.add_argument("--elements", type=int, default=48)
+    ap.add_argument("--penalty", type=float, default=1.0, help="mesh.strain_penalty")
+    ap.add_argument("--ds", type=float, default=0.02)
+    ap.add_argument("--ds-max", type=float, default=0.05)
+    ap.add_argument("--main-points", type=int, default=40)
+    ap.add_argument("--after", type=int, default=4)
+    ap.add_argument("--branch-points", type=int, default=40)
+    ap.add_argument("--sign", type=float, default=1.0)
+    ap.add_argument("--whole-loop", action="store_true")
+    ap.add_argument("--profiles", action="store_true", help="record omega1, omega3, eta along S")
+    ap.add_argument("--out", default="")
+    args = ap.parse_args()
+    rec = run(args.variable, args.elements, args.penalty, args.ds, args.ds_max,
+              args.main_points, args.after, args.branch_points, args.sign, not args.whole_loop,
+              args.model, args.profiles)
+    for sp in rec.get("specials", []):
+        print(f"branch {sp['branch']}: {sp['kind']} at d/L = {sp['d_over_L']:.6g} "
+              f"(± {sp['error']:.1e}) {sp['negative_before']} -> {sp['negative_after']}")
+    for b in rec.get("branches", []):
+        print(f"branch {b['number']}: {b['points']} points, stop: {b['stop_reason']}")
+    print(f"wall {rec.get('wall_time_s', 0):.0f} s", rec.get("stage1_failure") or "")
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(json.dumps(rec, indent=1))
+
+
+if __name__ == "__main__":
+    main()
