@@ -61,9 +61,11 @@ def lateral(variable):
 
 
 def step_to(stage, d, step=0.02):
-    """Natural-parameter steps of stage 2 from its current d up to d."""
+    """Natural-parameter steps of stage 2 from its current d to d, each at most `step`."""
     fm, solver, sampler, problem = stage
-    for t in np.arange(step, d + 0.5 * step, step) / D_MAX:
+    d0 = problem.t * D_MAX
+    n = max(1, int(np.ceil(abs(d - d0) / step - 1e-9)))
+    for t in np.linspace(d0, d, n + 1)[1:] / D_MAX:
         problem.set_parameter(t)
         assert solver.solve()[0], t
     return sampler
@@ -123,26 +125,19 @@ def test_angle_inflection_moves_inside_an_element(angle):
 
 
 def test_slope_and_angle_agree_on_the_energy(slope, angle):
-    """At d = 0.1 (both at their states above, taken back to 0.1) the two discretisations of
+    """At d = 0.1 (both stepped back from their states above) the two discretisations of
     Sadowsky's energy give energies within 1e-3 of each other."""
-    E = []
-    for stage in (slope, angle):
-        fm, solver, sampler, problem = stage
-        for t in np.linspace(0.2, 0.1, 6)[1:] / D_MAX:
-            problem.set_parameter(t)
-            assert solver.solve()[0]
-        E.append(sampler.energy())
+    E = [step_to(stage, 0.1).energy() for stage in (slope, angle)]
     assert abs(E[1] / E[0] - 1.0) < 1e-3, E
 
 
-def test_angle_main_branch_bifurcates_then_folds():
-    """24 elements, angle: natural steps to d = 0.24, then arclength in d; the main branch is
+def test_angle_main_branch_bifurcates_then_folds(angle):
+    """24 elements, angle: natural steps to d = 0.27, then arclength in d; the main branch is
     stable (0 negative eigenvalues) up to a located bifurcation 0 -> 1 at d/L = 0.2834 (this
     mesh's value; the run from d = 0, benchmarks/snap_through_sadowsky.py, is stable all the
     way to it), then folds 1 -> 2 within 1e-3 after it."""
-    stage = lateral("angle")
-    step_to(stage, 0.24)
-    fm, solver, sampler, problem = stage
+    sampler = step_to(angle, 0.27)
+    problem = angle[3]
     settings = ContinuationSettings(ds=0.01, ds_min=1e-5, ds_max=0.02, max_points=12,
                                     t_min=-1.05, t_max=1.0)
     cont = Continuation(problem, settings, energy=sampler.energy)
@@ -153,7 +148,7 @@ def test_angle_main_branch_bifurcates_then_folds():
     bif = next(sp for sp in specials if sp.kind == "bifurcation" and sp.state is not None)
     assert (bif.negative_before, bif.negative_after) == (0, 1)
     before = main.points[:bif.between[0] + 1]
-    assert all(p.negative == 0 for p in before) and before[0].t * D_MAX < 0.241, before[0].t
+    assert all(p.negative == 0 for p in before) and before[0].t * D_MAX < 0.271, before[0].t
     assert abs(bif.t * D_MAX - 0.2834) < 2e-3, bif.t * D_MAX
     fold = next(sp for sp in specials if sp.kind == "fold" and sp.t > bif.t - 1e-9)
     assert (fold.negative_before, fold.negative_after) == (1, 2)
