@@ -13,7 +13,7 @@ vanish, where Sadowsky's density (D W/2)(omega1² + omega3²)²/omega1² is not 
   with omega3 ≠ 0 there.
 - Both are equilibria of the same energy: at d = 0.1 their energies agree closely.
 - On 24 elements the angle formulation's main branch loses stability at a bifurcation closely
-  followed by a fold of the main branch; the slope formulation's does not (it is stable).
+  followed by a fold of the main branch (this mesh's value; it is not mesh-converged).
 """
 import numpy as np
 import pytest
