@@ -26,6 +26,9 @@ WUNDERLICH = {0.025: RUNS / "wunderlich0025_N384.json", 0.05: RES / "snap_bounde
 COARSER = {0.025: RUNS / "wunderlich0025_N192.json", 0.05: RES / "snap_bounded_runs/wunderlich005_N96.json",
            0.1: RES / "snap_bounded_runs/wunderlich01_N96.json",
            0.2: RES / "snap_bounded_runs/wunderlich02_N96.json"}
+# narrower than the fan is resolved (h/W = 0.42, where W/L = 0.05 was still off by 7e-3): kept
+# out of the fit
+UNRESOLVED = {0.0125: RUNS / "wunderlich00125_N384.json"}
 SPECIAL = re.compile(r"(fold|bifurcation) \d+ at t = (\S+) \(± (\S+)\), negative eigenvalues (\d+) -> (\d+)")
 
 
@@ -111,7 +114,9 @@ def main():
                               "coarser": {f"{w:g}": v for w, v in coarse.items()},
                               "mesh_difference": {f"{w:g}": abs(wunder[w] - coarse[w])
                                                   for w in coarse if w in wunder}},
-           "wunderlich_fit": fits(wunder)}
+           "wunderlich_fit": fits(wunder),
+           "wunderlich_d_b_unresolved": {f"{w:g}": first_bifurcation(json.loads(f.read_text())["specials"])
+                                         for w, f in UNRESOLVED.items() if f.exists()}}
     OUT.write_text(json.dumps(out, indent=1))
     for r in runs:
         print(r["run"], "d_b =", r["d_b"], [(sp["kind"], round(sp["d_over_L"], 6),
@@ -121,6 +126,7 @@ def main():
             print("   E/(DW), R_y:", {k: v and [round(x, 3) for x in v] for k, v in r["at_d"].items()})
     print(json.dumps(out["wunderlich_d_b"], indent=1))
     print(json.dumps(out["wunderlich_fit"], indent=1))
+    print("unresolved:", out["wunderlich_d_b_unresolved"])
 
 
 if __name__ == "__main__":
