@@ -19,7 +19,8 @@ from scipy.optimize import brentq
 
 from . import kinematics as kin
 
-__all__ = ["winding_ratio", "first_order", "set_first_order_state", "lobe_count"]
+__all__ = ["winding_ratio", "first_order", "set_first_order_state", "lobe_count",
+           "covered_cone_strains", "projected_turns"]
 
 
 def winding_ratio(k):
@@ -111,3 +112,26 @@ def lobe_count(x, n_max=8):
     phi = np.arctan2(inplane @ e2, inplane @ e1)
     amps = [abs(np.mean(h * np.exp(-1j * n * phi))) for n in range(1, n_max + 1)]
     return int(np.argmax(amps)) + 1, amps
+
+
+def covered_cone_strains(n, kappa_g, L):
+    """Helix strains (omega1, kappa_g, 0) of the cone whose centre-line is a circle of length
+    L / n covered n times (eta = 0): sqrt(omega1² + kappa_g²) = 2 pi n / L.  At kappa_g L =
+    2 pi n it is the stress-free flat ring covered n times (n = 3: Mouthuy et al.'s three
+    loops); it needs kappa_g L <= 2 pi n."""
+    k = 2.0 * np.pi * n / L
+    if not (n >= 1 and abs(kappa_g) <= k):
+        raise ValueError(f"covered_cone_strains: needs n >= 1 and |kappa_g| L <= 2 pi n, got n = "
+                         f"{n!r}, kappa_g L = {kappa_g * L!r}")
+    return (float(np.sqrt(k * k - kappa_g * kappa_g)), float(kappa_g), 0.0)
+
+
+def projected_turns(x):
+    """Turns of the centre-line's projection on its best-fit plane about its centroid, x (n, 3)
+    sampled along S with x[-1] = x[0] (closed): ±1 for a saddle, ±3 for three loops (the
+    winding number about the centroid, its sign that of the fitted normal, which the SVD
+    leaves to chance; a fold whose loops lie on both sides of the centroid gives 0)."""
+    c = x - x[:-1].mean(axis=0)
+    basis = np.linalg.svd(c[:-1], full_matrices=False)[2]
+    phi = np.unwrap(np.arctan2(c @ basis[1], c @ basis[0]))
+    return float((phi[-1] - phi[0]) / (2.0 * np.pi))

@@ -4,7 +4,8 @@ its refusals, and the two-lobed ring against the first-order closure analysis.""
 import numpy as np
 import pytest
 
-from fem_ribbon.overcurved import first_order, lobe_count, set_first_order_state
+from fem_ribbon.overcurved import (covered_cone_strains, first_order, lobe_count, projected_turns,
+                                   set_first_order_state)
 from fem_ribbon.scene import read_scene_file, scene_from_dict
 from fem_ribbon.schema import SceneError
 from fem_ribbon.simulation import run
@@ -84,3 +85,54 @@ def test_first_order_windings_and_quadratic_closure():
     assert abs(two["winding"] - 2) < 1e-9 and abs(three["winding"] - 3) < 1e-9
     assert abs(two_b["C"] / two["C"] - 1) < 1e-4 and two["C"] > 0 and three["C"] > 0
     assert three["r"] < two["r"] < -3
+
+
+def test_covered_cone_strains_and_projected_turns():
+    """The n-covered cone closes its circle of length L/n; projected turns of closed curves."""
+    L, kg = 2 * np.pi, 2.5
+    w1, w2, w3 = covered_cone_strains(3, kg, L)
+    assert abs(np.hypot(w1, w2) - 6 * np.pi / L) < 1e-12 and w2 == kg and w3 == 0.0
+    assert covered_cone_strains(3, 3.0, L)[0] == 0.0  # the stress-free triple ring
+    with pytest.raises(ValueError, match=r"\|kappa_g\| L <= 2 pi n"):
+        covered_cone_strains(3, 3.1, L)
+    s = np.linspace(0.0, 1.0, 400, endpoint=False)
+    ring = lambda k, h: np.stack([np.cos(2 * np.pi * k * s), np.sin(2 * np.pi * k * s),
+                                  h * np.sin(2 * np.pi * s)], axis=1)
+    turns = lambda x: round(abs(projected_turns(np.vstack([x, x[:1]]))), 9)  # closed; sign: the
+    assert turns(ring(1, 0.2)) == 1.0 and turns(ring(-3, 0.2)) == 3.0       # plane's normal
+    # two loops, the second shifted by dy: both around the centroid, then neither
+    two = lambda dy: ring(2, 0.0) + np.where(s[:, None] < 0.5, 0.0, 1.0) * np.array([0, dy, 0])
+    assert turns(two(0.5)) == 2.0 and turns(two(3.0)) == 0.0
+
+
+def test_triple_cone_is_a_saddle_above_the_stable_folded_ring():
+    """At Omega = 2.5 the triple-covered cone (E = (D W/2) omega1² L exactly) is a saddle with 2
+    negative eigenvalues; left along its unstable mode it relaxes onto the stable branch of the
+    overcurved annulus (benchmarks/annulus_overcurved_far.py): 0 negative, Lk = 0 (the flat
+    annulus's), E 0.39 of the cone's (0.1676 J at 48 elements against 0.4320 J), with
+    four sign changes of mu (the strain corners at eta = ±1)."""
+    from fem_ribbon.observables import linking
+    from fem_ribbon.relaxation import escape_saddle
+    from fem_ribbon.stability import constrained_hessian_modes, stability_record
+    d = read_scene_file(RING)
+    L, W, D = (d["ribbon"][k] for k in ("length", "width", "bending_modulus"))
+    kg = 2.5 * 2 * np.pi / L
+    d["ribbon"]["geodesic_curvature"] = kg
+    d["initial"] = {"shape": "helix", "helix_strains": list(covered_cone_strains(3, kg, L))}
+    d["mesh"]["strain_penalty"] = 10.0  # without it the descent turns q through 0 in an element
+    d["output"]["stability"] = False
+    d.pop("load"), d.pop("continuation")
+    sim = run(scene_from_dict(d), None)
+    E_cone = 0.5 * D * W * ((6 * np.pi / L) ** 2 - kg ** 2) * L
+    assert abs(sim.sampler.energy() / E_cone - 1) < 1e-9
+    ev, _, modes = constrained_hessian_modes(sim.solver, 8, vectors=True)
+    assert stability_record(ev)["negative"] == 2
+    info = escape_saddle(sim.formulation, sim.solver, sim.sampler.potential, modes[:, 0],
+                         eigenvalue=float(ev[0]))
+    assert info["escaped"]
+    assert stability_record(constrained_hessian_modes(sim.solver, 8)[0])["negative"] == 0
+    E = sim.sampler.energy()
+    assert 0.3 < E / E_cone < 0.45, E / E_cone
+    assert abs(linking(sim.sampler, 241)["linking_number"]) < 1e-4
+    mu = sim.sampler.at(np.linspace(0, L, 960, endpoint=False), names=("x", "q", "mu"))["mu"][:, 0]
+    assert np.count_nonzero(np.diff(np.sign(np.append(mu, mu[0])))) == 4

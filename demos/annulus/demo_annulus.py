@@ -293,3 +293,54 @@ if root:
     fig.savefig(out / "overcurved_saddles.png", dpi=120)
     print("files: overcurved_saddles.png")
 # -
+
+# ## The stable branch up to the triple ring, Omega = 1 -> 3
+#
+# The stable saddle is the one branch that runs the whole way: computed by
+# benchmarks/annulus_overcurved_far.py (minutes, so this demo draws its recorded shapes), it
+# starts from the cone covered three times, $\sqrt{\omega_1^2 + \kappa_g^2} = 6\pi/L$
+# (`fem_ribbon.overcurved.covered_cone_strains`), an exact but unstable equilibrium, at
+# $\Omega = 2.5$: left along its unstable modes it relaxes onto a stable folded ring with the flat
+# annulus's linking number 0, which arclength continuation in $\kappa_g$ follows down to the
+# flat annulus ($E \to 0$ at $\Omega = 1$, where it is the stable saddle above) and up to the
+# stress-free triple ring ($E \to 0$ at $\Omega = 3$), stable at every point.
+# (tests/test_annulus_overcurved.py checks the start and the descent on a live run.)
+
+# +
+far = json.loads((here.parent.parent / "benchmarks" / "results"
+                  / "annulus_overcurved_far_48.json").read_text())
+points = sorted(far["down"]["points"] + far["up"]["points"], key=lambda p: p["Omega"])
+ends = sorted([far["minimum"]] + [e for e in far["down"]["ends"] + far["up"]["ends"]
+                                  if "x" in e], key=lambda e: e["Omega"])
+Om = np.array([p["Omega"] for p in points])
+Ef = np.array([p["energy"] for p in points])
+say(f"stable branch: Omega from {Om.min():.4f} to {Om.max():.4f} ({len(points)} points), "
+    f"max E = {Ef.max():.4g} J at Omega = {Om[np.argmax(Ef)]:.3f}; negative eigenvalues "
+    f"{sorted({p['negative'] for p in points})}")
+for e in ends:
+    say(f"  Omega = {e['Omega']:.4f}: E = {e['energy']:.5g} J, lobes {e['lobes']}, projected "
+        f"turns {e['projected_turns']:+.0f}, Lk {e['linking_number']:.1e}, "
+        f"mu sign changes {e['mu_sign_changes']}")
+assert all(p["negative"] == 0 for p in points)
+assert Om.min() < 1.03 and Om.max() > 2.95 and Ef[0] < 0.1 * Ef.max() and Ef[-1] < 0.1 * Ef.max()
+
+if root:
+    fig = plt.figure(figsize=(12, 6))
+    ax = fig.add_subplot(2, 1, 1)
+    ax.plot(Om, Ef, ".", ms=3, label="stable branch (48 elements)")
+    ax.set_xlabel(r"$\Omega = \kappa_g L / 2\pi$")
+    ax.set_ylabel("E [J]")
+    ax.legend()
+    show = [e for e in ends if e["Omega"] > 1.05][::max(1, len(ends) // 5)][:5]
+    for j, e in enumerate(show):
+        ax = fig.add_subplot(2, len(show), len(show) + j + 1, projection="3d")
+        x = np.array(e["x"])
+        ax.plot(*x.T, "k-", lw=1)
+        ax.set_box_aspect(tuple(np.ptp(x, axis=0) + 1e-3))
+        ax.set_title(rf"$\Omega$ = {e['Omega']:.2f}, E = {e['energy']:.3f} J", fontsize=9)
+        ax.view_init(elev=25, azim=-60)
+        ax.set_axis_off()
+    fig.tight_layout()
+    fig.savefig(out / "overcurved_far_branch.png", dpi=110)
+    print("files: overcurved_far_branch.png")
+# -
