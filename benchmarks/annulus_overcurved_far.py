@@ -9,6 +9,8 @@ passes near 0 in an element, E = 0 and not closed in fact).  The minimum found i
 to Omega -> 1 and up to Omega -> 3, on 48 and 96 elements.
 benchmarks/results/annulus_overcurved.md (section 5) says what it shows.
     PYTHONPATH=$PWD:$PWD/benchmarks /work/main/.venv/bin/python benchmarks/annulus_overcurved_far.py [48 96]
+`... annulus_overcurved_far.py flat`: section 4's branches A and B from the flat side, with and
+without the strain penalty (where they stop, and min |q|² between nodes along them).
 """
 import sys
 import time
@@ -19,10 +21,12 @@ import numpy as np
 from common import write_results
 from fem_ribbon import logs
 from fem_ribbon.observables import linking
-from fem_ribbon.overcurved import covered_cone_strains, lobe_count, projected_turns
+from fem_ribbon.overcurved import (covered_cone_strains, first_order, lobe_count,
+                                   projected_turns, set_first_order_state)
 from fem_ribbon.relaxation import escape_saddle
 from fem_ribbon.scene import read_scene_file, scene_from_dict
 from fem_ribbon.simulation import run
+from fem_ribbon.solver import SolveFailure
 from fem_ribbon.stability import constrained_hessian_modes, stability_record
 from fem_ribbon.starts import capture_state, from_state
 
@@ -63,6 +67,7 @@ def shape(sim, L, omega):
             "negative": stability_record(ev)["negative"], "lowest_eigenvalues": ev.tolist(),
             "lobes": n, "height_fourier": [float(a) for a in amps],
             "projected_turns": projected_turns(x), "linking_number": lk.get("linking_number"),
+            "min_quaternion_norm": sim.sampler.min_quaternion_norm(),
             "writhe": lk["writhe"], "mu_sign_changes": int(np.count_nonzero(
                 np.diff(np.sign(v["mu"][:-1, 0])))), "x": x[::2].round(6).tolist()}
 
@@ -121,6 +126,38 @@ def follow(state, targets, elements):
     return points, ends
 
 
+def flat_side(penalty, leave, elements=48, a=1.0, stop=1.6):
+    """The branches from the flat side (results section 4's runs) with mesh.strain_penalty =
+    penalty: the a = 1 first-order ring solved at alpha = −C a² (leave: with the saddle left,
+    i.e. branch B; else A), then arclength towards overcurvature stop.  Points, min |q|² between
+    nodes along the way, and where it stopped."""
+    d, L = scene(1.0, elements, stop)
+    d["mesh"]["strain_penalty"] = penalty
+    d["output"]["observables"] = ["energy", "linking", "unresolved_rotation"]
+    d["continuation"]["max_points"] = 80
+    alpha = -first_order(2, amplitude=a)["C"] * a ** 2
+    kg = (2 * np.pi - alpha) / L
+    d["ribbon"]["geodesic_curvature"] = kg
+    d["load"]["ramp"][0]["start"] = kg
+    start = lambda fm: set_first_order_state(fm, 2, a) and {}
+    if leave:
+        one = dict(d, output=dict(d["output"], stability=True))
+        one.pop("load"), one.pop("continuation")
+        start = from_state(capture_state(run(scene_from_dict(one), None,
+                                             initial=start).formulation))
+    failure = None
+    try:
+        sim = run(scene_from_dict(d), None, initial=start)
+    except SolveFailure as err:
+        sim, failure = err.simulation, str(err)
+    om = lambda t: (kg + t * (2 * np.pi * stop / L - kg)) * L / (2 * np.pi)
+    return {"penalty": penalty, "branch": "B" if leave else "A", "failure": failure,
+            "points": [{"Omega": om(st.t), "energy": st.observables["energy"],
+                        "negative": st.observables["negative"],
+                        "min_quaternion_norm": st.observables["min_quaternion_norm"]}
+                       for st in sim.steps]}
+
+
 def main(meshes):
     logs.quiet()
     out = {}
@@ -136,4 +173,11 @@ def main(meshes):
 
 
 if __name__ == "__main__":
-    main([int(a) for a in sys.argv[1:]] or [48, 96])
+    if sys.argv[1:] == ["flat"]:
+        logs.quiet()
+        rows = [flat_side(p, leave) for leave in (False, True) for p in (0.0, PENALTY)]
+        for r in rows:
+            print(r["branch"], r["penalty"], r["points"][-1], r["failure"])
+        write_results(HERE / "results" / "annulus_overcurved_far_flat_side.json", rows)
+    else:
+        main([int(a) for a in sys.argv[1:]] or [48, 96])
