@@ -11,7 +11,9 @@ so theta winds monotonically and a closed band needs it to wind k pi over L:
 (1/pi) ∫_0^pi dtheta / (1 − r cos⁴theta) = 1/k with r = m/(kappa B) (k = 2: r = −3 − 2 sqrt 3).
 The frame of these strains misses closure at O(a²) by a rotation about the normal: the band
 closes at kappa_g L = 2 pi − alpha with alpha = −C a².  `first_order` gives the solution and
-C; `set_first_order_state` writes it into a formulation as a start.
+C; `set_first_order_state` writes it into a formulation as a start.  Far from the flat ring,
+`covered_cone_strains` gives the cone covered n times (an exact equilibrium, stress-free at
+kappa_g L = 2 pi n) as helix strains, and `projected_turns` tells a saddle from three loops.
 """
 import numpy as np
 from scipy.integrate import quad, solve_ivp

@@ -303,7 +303,9 @@ if root:
 # $\Omega = 2.5$: left along its unstable modes it relaxes onto a stable folded ring with the flat
 # annulus's linking number 0, which arclength continuation in $\kappa_g$ follows down to the
 # flat annulus ($E \to 0$ at $\Omega = 1$, where it is the stable saddle above) and up to the
-# stress-free triple ring ($E \to 0$ at $\Omega = 3$), stable at every point.
+# stress-free triple ring ($E \to 0$ at $\Omega = 3$), stable at every point.  The model has no
+# contact: near $\Omega = 2.5$ the strip passes through itself (results section 5), so beyond
+# $\Omega \approx 2.3$ this is a contact-free ribbon's branch, not yet a real ring's.
 # (tests/test_annulus_overcurved.py checks the start and the descent on a live run.)
 
 # +
