@@ -34,8 +34,8 @@ HERE = Path(__file__).resolve().parent
 SCENE = HERE.parent / "demos" / "annulus" / "annulus_overcurved.toml"
 PENALTY = 10.0  # mesh.strain_penalty of every run here
 START = 2.5
-DOWN = (2.2, 1.9, 1.6, 1.3, 1.1, 1.02)
-UP = (2.8, 2.95, 2.99)
+DOWN = (2.4, 2.3, 2.2, 2.1, 2.0, 1.9, 1.6, 1.3, 1.1, 1.02)
+UP = (2.6, 2.7, 2.8, 2.95, 2.99)
 
 
 def scene(omega, elements, stop=None):
@@ -54,6 +54,21 @@ def scene(omega, elements, stop=None):
     return d, L
 
 
+def strand_distance(sim, L, stations=1200):
+    """Closest approach of the centre-line to itself away from neighbours (|S - S'| > L/8) [m],
+    and the share of that separation along the surface normal d2 at the first point (1: strips
+    stacked, 0: the gap lies in the strip's plane, so strips closer than W cut each other)."""
+    v = sim.sampler.at(np.linspace(0.0, L, stations, endpoint=False), names=("x", "q"))
+    x = v["x"]
+    D = np.linalg.norm(x[:, None] - x[None], axis=2)
+    i = np.arange(stations)
+    gap = np.abs(i[:, None] - i[None])
+    D[np.minimum(gap, stations - gap) <= stations // 8] = np.inf
+    a, b = np.unravel_index(np.argmin(D), D.shape)
+    r = x[b] - x[a]
+    return float(D[a, b]), float(abs(r @ v["d2"][a]) / np.linalg.norm(r))
+
+
 def shape(sim, L, omega):
     """What a state is: energy, lowest eigenvalues, lobes, projected turns, Lk, samples of x."""
     S = np.linspace(0.0, L, 241)
@@ -63,11 +78,13 @@ def shape(sim, L, omega):
     ev = constrained_hessian_modes(sim.solver, 8)[0]
     lk = linking(sim.sampler, 481)
     n, amps = lobe_count(x[:-1])
+    dist, normal_share = strand_distance(sim, L)
     return {"Omega": omega, "alpha": 2 * np.pi * (1 - omega), "energy": sim.sampler.energy(),
             "negative": stability_record(ev)["negative"], "lowest_eigenvalues": ev.tolist(),
             "lobes": n, "height_fourier": [float(a) for a in amps],
             "projected_turns": projected_turns(x), "linking_number": lk.get("linking_number"),
             "min_quaternion_norm": sim.sampler.min_quaternion_norm(),
+            "strand_distance": dist, "strand_gap_normal_share": normal_share,
             "writhe": lk["writhe"], "mu_sign_changes": int(np.count_nonzero(
                 np.diff(np.sign(v["mu"][:-1, 0])))), "x": x[::2].round(6).tolist()}
 
@@ -122,7 +139,8 @@ def follow(state, targets, elements):
         omega = end["Omega"]
         print(f"{elements} el.: Omega {omega:.4f} E {end['energy']:.6g} negative "
               f"{end['negative']} lobes {end['lobes']} turns {end['projected_turns']:.2f} "
-              f"Lk {end['linking_number']} ({end['seconds']:.0f} s)", flush=True)
+              f"Lk {end['linking_number']} gap {end['strand_distance']:.4f} m "
+              f"({end['seconds']:.0f} s)", flush=True)
     return points, ends
 
 
