@@ -333,7 +333,7 @@ if root:
     ax.set_xlabel(r"$\Omega = \kappa_g L / 2\pi$")
     ax.set_ylabel("E [J]")
     ax.legend()
-    show = [e for e in ends if e["Omega"] > 1.05][::max(1, len(ends) // 5)][:5]
+    show = [min(ends, key=lambda e: abs(e["Omega"] - w)) for w in (1.1, 1.6, 2.0, 2.5, 2.8, 2.99)]
     for j, e in enumerate(show):
         ax = fig.add_subplot(2, len(show), len(show) + j + 1, projection="3d")
         x = np.array(e["x"])
