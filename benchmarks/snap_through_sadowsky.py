@@ -81,7 +81,6 @@ def jumps(sampler, fm):
     omega1 L and omega3 L either side, and the jump of H = e − M1 omega1 − M3 omega3 over the
     mean of e, the energy-momentum (Weierstrass–Erdmann) condition a jump free to move meets:
     [H] = 0 there, and [H] ≠ 0 is the force with which the mesh holds the jump in place."""
-    from fem_ribbon.energy import ribbon_energy_density
     L = fm.scales.length
     nodes = np.linspace(0.0, 1.0, fm.scene.mesh.elements + 1)[1:-1] * sampler.length
     eps = 1e-9 * sampler.length
@@ -91,9 +90,9 @@ def jumps(sampler, fm):
     def H(v):
         w1, w3 = v["omega"][:, 0], v["omega"][:, 2]
         e = 0.5 * DW * (w1**2 + w3**2) ** 2 / w1**2
-        return e - v["M"][:, 0] * w1 - v["M"][:, 2] * w3, e
+        return e - v["M"][:, 0] * w1 - v["M"][:, 2] * w3
 
-    (Hm, em), (Hp, ep) = H(side[0]), H(side[1])
+    Hm, Hp = H(side[0]), H(side[1])
     mean_e = 0.5 * sampler.energy() / sampler.length  # (E / L)/2: a scale of e
     out = []
     for i in np.flatnonzero(np.sign(side[0]["omega"][:, 0]) != np.sign(side[1]["omega"][:, 0])):
