@@ -28,8 +28,10 @@ def state(sim):
 
 def probe(k, n, extra=()):
     t0 = time.perf_counter()
+    # the scene's route when this ran (tanh slope, uniform mesh, no sequence), whatever its keys now
     over = [f"mesh.degree={k}", f"mesh.elements={n}", "output.stability=false",
-            "output.picture=false", "output.xdmf=false"] + list(extra)
+            "output.picture=false", "output.xdmf=false", "mesh.eta_slope=tanh", "mesh.grading=1",
+            "mesh.sequence=[]"] + list(extra)
     with logs.quiet():
         sim = run(load_scene(SCENE, over), None)
     fm, solver = sim.formulation, sim.solver

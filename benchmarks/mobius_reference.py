@@ -38,13 +38,15 @@ SCENE = ROOT / "fem_ribbon" / "scenes" / "mobius_band.toml"
 HALF_L = np.pi  # the flat point S = L/2 (L = 2 pi)
 BOUNDED = ("mesh.eta_slope=bounded", "mesh.slope_bound=0.99999999")  # the box barely binds
 GRADED = (f"mesh.refine_at={HALF_L}", "mesh.grading=2")
+# the scene's own keys are the bounded graded route: every sequence names its slope and mesh
+TANH, UNIFORM = ("mesh.eta_slope=tanh",), ("mesh.grading=1",)
 QUIET = ("output.stability=false", "output.picture=false", "output.xdmf=false",
          'output.observables=["energy", "symmetry"]')
 SEQUENCES = {
-    "tanh uniform even": ((), [32 * 2**k for k in range(7)]),
-    "tanh uniform odd": ((), [32 * 2**k - 1 for k in range(7)]),
+    "tanh uniform even": (TANH + UNIFORM, [32 * 2**k for k in range(7)]),
+    "tanh uniform odd": (TANH + UNIFORM, [32 * 2**k - 1 for k in range(7)]),
     "bounded graded": (BOUNDED + GRADED, [32 * 2**k for k in range(5)]),
-    "bounded uniform": (BOUNDED, [32 * 2**k for k in range(5)]),
+    "bounded uniform": (BOUNDED + UNIFORM, [32 * 2**k for k in range(5)]),
 }
 
 

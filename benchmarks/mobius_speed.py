@@ -1,9 +1,9 @@
 """Möbius band at W/L = 1/30 from the Ritz start: error of U = 2E/(D W) against solve time, per route.
 
 About 10 minutes.  Routes (fem_ribbon/scenes/mobius_band.toml, P2, strain penalty 10): the
-slope strategy (mesh.eta_slope "tanh", the scene's; or "bounded" with mesh.slope_bound =
+slope strategy (mesh.eta_slope "tanh", or "bounded" with mesh.slope_bound =
 1 − 1e-6: Newton needs fewer iterations than at the reference's 1 − 1e-8, and the last route
-measures what the looser box changes in U), the mesh (uniform, or graded with power 2 towards the flat point S = L/2) and the
+measures what the looser box changes in U), the mesh (uniform, or graded with power 2 towards the flat point S = L/2; every route names both, whatever the scene's keys) and the
 start (the Ritz start relaxed on the mesh itself, or mesh.sequence: relaxed on 32 elements,
 then Newton on each finer mesh from the previous equilibrium).  Every run is timed warm: the
 same scene is run once (forms built and compiled, JIT disk cache warm) and again with
@@ -29,17 +29,17 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from common import write_results  # noqa: E402
-from mobius_reference import BOUNDED as TIGHT, GRADED, QUIET, SCENE  # noqa: E402
+from mobius_reference import BOUNDED as TIGHT, GRADED, QUIET, SCENE, TANH, UNIFORM  # noqa: E402
 
 BOUNDED = ("mesh.eta_slope=bounded", "mesh.slope_bound=0.999999")
 
 TARGET = 1e-6
 doubling = lambda n: [32 * 2**k for k in range(20) if 32 * 2**k < n]
 ROUTES = [  # label, overrides, meshes, the sequence of a mesh
-    ("tanh uniform, relax", (), (64, 128, 256), lambda n: []),
-    ("tanh uniform, sequence 32, 64, ...", (), (256, 512, 1024), doubling),
-    ("tanh graded, relax", GRADED, (32, 64, 128), lambda n: []),
-    ("bounded uniform, sequence 32, 64, ...", BOUNDED, (128, 256, 512), doubling),
+    ("tanh uniform, relax", TANH + UNIFORM, (64, 128, 256), lambda n: []),
+    ("tanh uniform, sequence 32, 64, ...", TANH + UNIFORM, (256, 512, 1024), doubling),
+    ("tanh graded, relax", TANH + GRADED, (32, 64, 128), lambda n: []),
+    ("bounded uniform, sequence 32, 64, ...", BOUNDED + UNIFORM, (128, 256, 512), doubling),
     ("bounded graded, relax", BOUNDED + GRADED, (32, 64, 128), lambda n: []),
     ("bounded graded, sequence 32, 64, ...", BOUNDED + GRADED, (64, 128, 256), doubling),
     ("bounded graded, sequence 32", BOUNDED + GRADED, (128, 256), lambda n: [32]),

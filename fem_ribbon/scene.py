@@ -72,13 +72,20 @@ def _read_resolved_defaults(given):
         fail("resolved_defaults", "is the record a resolved scene writes: a table of keys "
              f"(of {', '.join(scene_rules.BAND_DEFAULTS)}) and reason; leave it out, got "
              f"{record!r}")
+    ribbon = given.get("ribbon")
+    length = (ribbon if isinstance(ribbon, dict) else {}).get("length",
+                                                               DEFAULTS["ribbon"]["length"])
     for key in keys:
         table, name = key.split(".")
         section = given.get(table)
-        resolved = {scene_rules.BAND_DEFAULTS[key]}
+        resolved = {scene_rules.band_default(key, length)} if isinstance(length, (int, float)) \
+            else {scene_rules.BAND_DEFAULTS[key]}
         if key == "mesh.eta_slope":  # a pending slope fallback (scene_rules._slope_default)
             resolved |= {scene_rules.SLOPE_DEFAULT, scene_rules.SLOPE_FALLBACK}
-        if isinstance(section, dict) and section.get(name) in resolved:
+        value = section.get(name) if isinstance(section, dict) else None
+        if isinstance(value, list):  # mesh.sequence, written as a list
+            value = tuple(value)
+        if isinstance(section, dict) and name in section and value in resolved:
             del section[name]
     return given
 

@@ -12,7 +12,8 @@ import numpy as np
 from .schema import ROOM, fail, number, ramp_value, scale, specs_of
 from .scene_tables import NO_ETA_MODELS, RAMPABLE, ROD_MODELS, Closure, End, Ramp, ResolvedDefaults
 
-__all__ = ["apply", "held_taut", "CLOSED_END", "BAND_DEFAULTS", "is_closed_band"]
+__all__ = ["apply", "held_taut", "CLOSED_END", "BAND_DEFAULTS", "band_default",
+           "is_closed_band"]
 
 # A ribbon.bending_modulus given beside youngs_modulus and thickness must agree with the D they
 # give to this relative tolerance (a resolved scene written with 12 or more digits does)
@@ -235,19 +236,48 @@ def _check_closure(s, end_given):
 
 
 # The dependent defaults of a closed band with one half-turn (_band_defaults), as in
-# fem_ribbon/scenes/mobius_band.toml: the Ritz start of Sadowsky's band, relaxed, the descent
-# kept inside the edges by the tanh slope (Wunderlich only) and its frame rotation charged by
-# the strain penalty.  Measured without the last two, the relaxation fails in any units.
-BAND_DEFAULTS = {"initial.shape": "mobius", "initial.relax": True, "mesh.eta_slope": "tanh",
+# fem_ribbon/scenes/mobius_band.toml: the Ritz start of Sadowsky's band, relaxed, its frame
+# rotation charged by the strain penalty, and (Wunderlich only) the descent kept inside the
+# edges by the bounded slope on a mesh graded at the flat point S = L/2, where the Ritz start
+# puts it (HALF_LENGTH: the value is ribbon.length / 2).  Measured without the slope and the
+# penalty, the relaxation fails in any units; the bounded slope graded there converges at
+# order 4 where tanh on a uniform mesh converges at order 2 (benchmarks/results/mobius_speed.md).
+# The start is relaxed on BAND_COARSE elements and carried to mesh.elements by Newton
+# (mesh.sequence) when there are more: the relaxation's many solves are cheap there.
+HALF_LENGTH, BAND_COARSE = "ribbon.length / 2", 32
+BAND_DEFAULTS = {"initial.shape": "mobius", "initial.relax": True, "mesh.eta_slope": "bounded",
+                 "mesh.slope_bound": 0.999999, "mesh.refine_at": HALF_LENGTH,
+                 "mesh.grading": 2.0, "mesh.sequence": (BAND_COARSE,),
                  "mesh.strain_penalty": 10.0}
+# the keys of the slope's route: Wunderlich's at degree <= 2, with the bounded slope only
+SLOPE_ROUTE = ("mesh.eta_slope", "mesh.slope_bound", "mesh.refine_at", "mesh.grading",
+               "mesh.sequence")
 _WHY = {"initial.shape": "the default straight start, which the closure holds end to end, "
                          "is no band Newton can bend round: the Ritz approximation of Sadowsky's "
                          "band is",
         "initial.relax": "that start is no equilibrium: it is relaxed by viscous descent",
         "mesh.eta_slope": "the descent crosses states where the striction line would reach an "
-                          "edge: the tanh slope keeps it inside",
+                          "edge: the bounded slope keeps it inside",
+        "mesh.slope_bound": "the box binds only at the flat point, where |eta' W| -> 2",
+        "mesh.refine_at": "the Ritz start puts the flat point at S = L/2",
+        "mesh.grading": "the mesh is graded towards the flat point, where the energy "
+                        "concentrates",
+        "mesh.sequence": f"the start is relaxed on {BAND_COARSE} elements, where each descent "
+                         "step is cheap, and carried to mesh.elements by Newton",
         "mesh.strain_penalty": "the descent turns the frame inside elements, which the DG "
                                "strains do not see: the penalty charges it"}
+
+
+def band_default(key, length):
+    """The dependent default of `key` (BAND_DEFAULTS) for a band of this ribbon.length."""
+    value = BAND_DEFAULTS[key]
+    return 0.5 * length if value == HALF_LENGTH else value
+
+
+def _has_band_sequence(s, given):
+    """Whether the band's start is sequenced: relaxed, on more than BAND_COARSE elements."""
+    relax = s.initial.relax if "initial.relax" in given else BAND_DEFAULTS["initial.relax"]
+    return relax and s.mesh.elements > BAND_COARSE
 
 
 def is_closed_band(s):
@@ -263,25 +293,31 @@ def is_closed_band(s):
 def _band_defaults(s, given):
     """The start keys of a closed band (is_closed_band) that the user did not set (`given`:
     the dotted keys of the scene file): BAND_DEFAULTS, the shape when unset and the others
-    when the start is the Ritz band, the slope for Wunderlich only; recorded with the reason
-    as s.resolved_defaults.  A key the user set is never changed."""
+    when the start is the Ritz band, the slope's route (SLOPE_ROUTE) for Wunderlich only;
+    recorded with the reason as s.resolved_defaults.  A key the user set is never changed."""
     if not is_closed_band(s):
         return s
     keys = [k for k in BAND_DEFAULTS if k not in given]
     if "initial.shape" not in keys and s.initial.shape != "mobius":
         return s  # the user's own start: its keys are the user's too
-    if s.model != "wunderlich" or s.mesh.degree > 2:
-        # tanh is Wunderlich's slope, and it holds |eta' W| < 2 inside an element only up to
-        # degree 2 (_check_mesh)
-        keys = [k for k in keys if k != "mesh.eta_slope"]
+    if (s.model != "wunderlich" or s.mesh.degree > 2
+            or ("mesh.eta_slope" in given and s.mesh.eta_slope != "bounded")):
+        # the bounded slope is Wunderlich's, and it holds |eta' W| < 2 inside an element only
+        # up to degree 2 (_check_mesh); the user's own slope keeps its mesh too
+        keys = [k for k in keys if k not in SLOPE_ROUTE]
+    if s.mesh.end_grading != 1.0:  # a grading towards the ends excludes one at refine_at
+        keys = [k for k in keys if k not in ("mesh.refine_at", "mesh.grading")]
+    if not _has_band_sequence(s, given):
+        keys = [k for k in keys if k != "mesh.sequence"]
     if not keys:
         return s
     tables = {}
     for key in keys:
         table, name = key.split(".")
-        tables.setdefault(table, {})[name] = BAND_DEFAULTS[key]
+        tables.setdefault(table, {})[name] = band_default(key, s.ribbon.length)
     s = replace(s, **{t: replace(getattr(s, t), **v) for t, v in tables.items()})
-    values = ", ".join(f"{k} = {BAND_DEFAULTS[k]!r}".replace("True", "true") for k in keys)
+    values = ", ".join(f"{k} = {band_default(k, s.ribbon.length)!r}".replace("True", "true")
+                       for k in keys)
     reason = (f"a closed band with one half-turn (closure.closed, closure.half_turns = 1) on a "
               f"naturally flat rectangular ribbon: {values} (unset in the scene; as in "
               "fem_ribbon/scenes/mobius_band.toml): " + "; ".join(_WHY[k] for k in keys))

@@ -154,7 +154,7 @@ class Mesh:
         shown_default='`"direct"`, solved again with `"bounded"` when the striction line stops the '
                       'path of a rectangular Wunderlich ribbon (κg = 0, no edge offsets) at '
                       'mesh.degree ≤ 2 (when unset; recorded with the reason in '
-                      f'`resolved_defaults`); `"tanh"` from the `mobius` start of {BAND}')
+                      f'`resolved_defaults`); `"bounded"` from the `mobius` start of {BAND}')
     eta_variable: str = param(
         "slope", "`slope`: the generatrix slope η is the unknown; `angle` (model `sadowsky`, "
         "naturally flat, constant κg with |κg| W <= 0.2): its angle θ = arctan η and the "
@@ -162,7 +162,8 @@ class Mesh:
         "generatrix may turn through the tangent (η = ±∞)",
         choices=("slope", "angle"))
     slope_bound: float = param(0.999, "the box of `bounded`", low=0.0, high=1.0, low_open=True,
-                               high_open=True)
+                               high_open=True,
+                               shown_default=f"0.999; 0.999999 from the `mobius` start of {BAND}")
     strain_penalty: float = param(
         0.0, "β/stiffness: adds 2β|q' − ½ q ω|² (≈ (β/2)|Ω(q) − ω|², a polynomial, so "
         "integrated exactly), charging frame rotation inside an element that the DG strains do "
@@ -170,9 +171,12 @@ class Mesh:
         shown_default=f"0; 10 from the `mobius` start of {BAND}")
     refine_at: float = param(None, "S where the mesh is graded (e.g. a Möbius flat point)", "m",
                              kind="number", optional=True, low=0.0, high="ribbon.length",
-                             low_open=True, high_open=True)
+                             low_open=True, high_open=True,
+                             shown_default=f"none; ribbon.length / 2 from the `mobius` start of "
+                                           f"{BAND}")
     grading: float = param(1.0, "power of the grading towards refine_at (1: uniform)",
-                           low=1.0, high=4.0)
+                           low=1.0, high=4.0,
+                           shown_default=f"1; 2 from the `mobius` start of {BAND}")
     end_grading: float = param(1.0, "power of a grading towards both ends (1: uniform), e.g. "
                                "for the boundary layer of eta at a clamp", low=1.0, high=4.0)
     sequence: tuple = param(
@@ -181,7 +185,9 @@ class Mesh:
         "the previous one's equilibrium (interpolated) and solves it by Newton, relaxing only "
         "if Newton fails; same degree, grading and slope (needs initial.relax = true); "
         "wall_time_s.solve includes these solves (wall_time_s.sequence)", kind="list",
-        entries="integer")
+        entries="integer",
+        shown_default=f"[]; [32] from the relaxed `mobius` start of {BAND}, on more than 32 "
+                      "elements")
 
 
 @dataclasses.dataclass(frozen=True)

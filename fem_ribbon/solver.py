@@ -94,8 +94,9 @@ def closure_start_note(scene, steps):
     if scene.initial.shape != "reference":
         return ""
     if scene.closure.half_turns == 1 and scene.is_ribbon and scene.is_straight:
-        start = ("initial.shape = 'mobius' with initial.relax = true, mesh.eta_slope = 'tanh' "
-                 "and mesh.strain_penalty = 10, as in fem_ribbon/scenes/mobius_band.toml "
+        start = ("initial.shape = 'mobius' with initial.relax = true, mesh.eta_slope = "
+                 "'bounded' (mesh.slope_bound = 0.999999, the mesh graded at L/2) and "
+                 "mesh.strain_penalty = 10, as in fem_ribbon/scenes/mobius_band.toml "
                  "(what a naturally flat rectangular band resolves to when these keys are "
                  "left unset)")
     else:

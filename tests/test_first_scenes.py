@@ -83,8 +83,8 @@ def test_closed_band_from_the_straight_start_says_which_start_it_needs(tmp_path)
 
 
 TWO_PI = 2.0 * np.pi
-COARSE = ["mesh.elements=32", "output.stability=false", "output.xdmf=false",
-          "output.picture=false"]
+COARSE = ["mesh.elements=32", "mesh.sequence=[]", "output.stability=false",
+          "output.xdmf=false", "output.picture=false"]
 
 
 def _closure_only(model="wunderlich", **tables):
@@ -103,17 +103,31 @@ def test_closure_only_band_resolves_the_flagship_start():
     flagship = load_scene(ROOT / "fem_ribbon" / "scenes" / "mobius_band.toml", COARSE)
     band = scene_from_dict(_closure_only())
     assert band.initial == flagship.initial
-    assert (band.mesh.eta_slope, band.mesh.strain_penalty) == ("tanh", 10.0)
+    assert band.mesh == flagship.mesh  # on 32 elements: no sequence below them
+    assert (band.mesh.eta_slope, band.mesh.slope_bound, band.mesh.strain_penalty) == (
+        "bounded", 0.999999, 10.0)
+    assert band.mesh.refine_at == band.ribbon.length / 2 and band.mesh.grading == 2.0
     assert flagship.resolved_defaults is None  # every one of them given there
     record = band.as_dict()["resolved_defaults"]
     assert set(record["keys"]) == {"initial.shape", "initial.relax", "mesh.eta_slope",
+                                   "mesh.slope_bound", "mesh.refine_at", "mesh.grading",
                                    "mesh.strain_penalty"}
     assert "half-turn" in record["reason"] and "mobius_band.toml" in record["reason"]
     assert scene_from_dict(band.as_dict()) == band  # the record reads back to itself
     own = scene_from_dict(_closure_only(mesh={"elements": 32, "strain_penalty": 3.0},
                                         initial={"relax": False}))
     assert (own.mesh.strain_penalty, own.initial.relax, own.initial.shape) == (3.0, False, "mobius")
-    assert own.resolved_defaults.keys == ("initial.shape", "mesh.eta_slope")
+    assert own.resolved_defaults.keys == ("initial.shape", "mesh.eta_slope", "mesh.slope_bound",
+                                          "mesh.refine_at", "mesh.grading")
+    # finer than 32 elements, the relaxed start is sequenced from 32; the user's own slope
+    # keeps the user's mesh; an end grading keeps the slope but not the grading at L/2
+    fine = scene_from_dict(_closure_only(mesh={"elements": 128}))
+    assert fine.mesh.sequence == (32,) and "mesh.sequence" in fine.resolved_defaults.keys
+    assert scene_from_dict(fine.as_dict()) == fine
+    tanh = scene_from_dict(_closure_only(mesh={"elements": 128, "eta_slope": "tanh"}))
+    assert (tanh.mesh.refine_at, tanh.mesh.grading, tanh.mesh.sequence) == (None, 1.0, ())
+    ends = scene_from_dict(_closure_only(mesh={"elements": 32, "end_grading": 2.0}))
+    assert (ends.mesh.eta_slope, ends.mesh.refine_at, ends.mesh.grading) == ("bounded", None, 1.0)
     edited = band.as_dict()
     edited["mesh"]["strain_penalty"] = 2.0  # a resolved scene edited: the edit is the user's
     assert scene_from_dict(edited).mesh.strain_penalty == 2.0
@@ -133,7 +147,7 @@ def test_closure_only_band_resolves_the_flagship_start():
 
 def test_closure_only_band_converges_to_the_flagship_energy():
     """From the resolved defaults alone, the band relaxes to the U of mobius_band.toml on the
-    same (coarse) mesh, with Lk = 1/2."""
+    same (coarse, graded) mesh, with Lk = 1/2."""
     from fem_ribbon.scene import load_scene
     flagship = run(load_scene(ROOT / "fem_ribbon" / "scenes" / "mobius_band.toml", COARSE), None)
     band = run(scene_from_dict(_closure_only()), None)

@@ -1,7 +1,9 @@
 """The Möbius band of demos/mobius at W/L = 1/30: closure, topology, symmetry, stability.
 
-One relaxation (about a minute) serves every test.  What is asserted is what holds on this
-mesh; the energy is not mesh-converged (see the closing notes of issue 3).
+One relaxation serves most tests: the scene's route (the bounded slope on a mesh graded at the
+flat point, the start relaxed on 32 elements, mesh.sequence).  A second one, the tanh slope on
+a uniform mesh (the scene's former route), ends on the symmetric saddle and leaves it.  What
+is asserted is what holds on these meshes.
 """
 import numpy as np
 import pytest
@@ -15,9 +17,20 @@ QUICK = ["load.ramp=[]", "load.steps=1", "load.relax=false", "output.xdmf=false"
          "output.picture=false", "output.snapshots=[]", "output.plots=[]"]
 
 
+# the former route: tanh slope, uniform mesh, relaxed on the mesh itself
+TANH_UNIFORM = ["mesh.eta_slope=tanh", "mesh.grading=1", "mesh.sequence=[]"]
+
+
 @pytest.fixture(scope="module")
 def band():
     scene = load_scene(ROOT / "demos" / "mobius" / "mobius.toml", QUICK + ["output.stability=true"])
+    return run(scene, None)
+
+
+@pytest.fixture(scope="module")
+def tanh_band():
+    scene = load_scene(ROOT / "demos" / "mobius" / "mobius.toml",
+                       QUICK + TANH_UNIFORM + ["output.stability=true"])
     return run(scene, None)
 
 
@@ -57,24 +70,50 @@ def test_topology_and_fenchel(band):
     assert first["energy_normalized"] > 2 * np.pi
 
 
-def test_two_fold_symmetry(band):
+@pytest.mark.parametrize("which", ["band", "tanh_band"])
+def test_two_fold_symmetry(which, request):
+    band = request.getfixturevalue(which)
     first = band.summary["observables"][0]
     diameter = np.ptp(band.sampler.at(np.linspace(0, band.sampler.length, 65))["x"], axis=0).max()
     assert abs(first["symmetry_angle"] - np.pi) < 1e-3
-    # measured misfit 2e-6 [m] (the symmetry centre sits mid-element, see the stability test)
+    # measured misfit [m]: 2e-6 for the tanh band (its symmetry centre sits mid-element, see
+    # the stability test), 1.2e-4 for the graded one (centre S0 = 0; 3.9e-5 on 128 elements:
+    # a discretisation effect)
     assert first["symmetry_misfit"] < 1e-4 * diameter, first["symmetry_misfit"] / diameter
 
 
 def test_relaxed_band_is_a_local_minimum(band):
+    """On the graded mesh the descent ends on a minimum, with no saddle to leave."""
     st = band.summary["observables"][0]
+    assert st["negative"] == 0 and st["lowest_eigenvalues"][0] > 0.0, st["lowest_eigenvalues"]
+    assert band.summary["start"]["saddles_left"] == []
+    assert band.summary["start"]["sequence"][0]["converged"]
+
+
+def test_tanh_band_leaves_the_saddle(tanh_band):
+    st = tanh_band.summary["observables"][0]
     assert st["negative"] == 0, st["lowest_eigenvalues"]
     # the descent from the symmetric start ends on the symmetric saddle with the flat point on
     # a vertex; leaving along its one unstable mode (a shift by half an element) lowers E
-    left = band.summary["start"]["saddles_left"]
+    left = tanh_band.summary["start"]["saddles_left"]
     assert left and left[0]["escaped"] and left[0]["energy"] < left[0]["energy_saddle"]
 
 
-def test_slope_is_collocated_and_the_surface_valid(band):
+def test_bounded_slope_holds_its_box_and_the_surface_is_valid(band):
+    """|u| = |eta' W|/2 <= slope_bound on the dofs of u (vinewtonrsls's box), and |eta' W| < 2
+    inside every element: the striction line stays off the ribbon (k = 2: eta' is P1)."""
+    import dolfinx.fem as fem
+    fm = band.formulation
+    W = float(fm.c["ribbon.width"].value)
+    u = fm.u.x.array[fm.space.dofs("u")]
+    assert np.max(np.abs(u)) <= fm.scene.mesh.slope_bound * (1.0 + 4 * np.finfo(float).eps)
+    cells = np.arange(fm.mesh.topology.index_map(1).size_local, dtype=np.int32)
+    inside = fem.Expression(W * fm.f["eta"].dx(0), np.linspace(0, 1, 11)[:, None]).eval(cells)
+    assert np.max(np.abs(inside)) < 2.0
+    assert band.summary["observables"][0]["max_abs_eta_prime_w"] < 2.0
+
+
+def test_slope_is_collocated_and_the_surface_valid(tanh_band):
     """eta' W = 2 tanh(s) at both ends of every element, so |eta' W| < 2 along each (k = 2).
 
     An L² projection of the constraint overshot here: |eta' W| = 2.08 from eta next to the
@@ -82,7 +121,7 @@ def test_slope_is_collocated_and_the_surface_valid(band):
     """
     import dolfinx.fem as fem
     import ufl
-    fm = band.formulation
+    fm = tanh_band.formulation
     W = float(fm.c["ribbon.width"].value)
     cells = np.arange(fm.mesh.topology.index_map(1).size_local, dtype=np.int32)
     ends = np.array([[0.0], [1.0]])
@@ -94,7 +133,7 @@ def test_slope_is_collocated_and_the_surface_valid(band):
     assert np.max(np.abs(from_eta - from_s)) < tol, np.max(np.abs(from_eta - from_s))
     inside = fem.Expression(W * fm.f["eta"].dx(0), np.linspace(0, 1, 11)[:, None]).eval(cells)
     assert np.max(np.abs(inside)) < 2.0
-    assert band.summary["observables"][0]["max_abs_eta_prime_w"] < 2.0
+    assert tanh_band.summary["observables"][0]["max_abs_eta_prime_w"] < 2.0
 
 
 @pytest.mark.skipif(MPI.COMM_WORLD.size > 1, reason="the dense oracle is serial")

@@ -18,10 +18,11 @@ from fem_ribbon.units import FIELD_DIMENSIONS, ONE
 
 @pytest.fixture(scope="module")
 def fields():
-    # a band that is not the unit one, so every unit factor differs from 1
+    # a band that is not the unit one, so every unit factor differs from 1; its own coarse
+    # mesh (no sequence below it), graded at its own flat point L/2
     scene = load_scene(ROOT / "fem_ribbon" / "scenes" / "mobius_band.toml",
-                       ["mesh.elements=12", "ribbon.length=3.0", "ribbon.width=0.1",
-                        "ribbon.bending_modulus=2.5"])
+                       ["mesh.elements=12", "mesh.sequence=[]", "mesh.refine_at=1.5",
+                        "ribbon.length=3.0", "ribbon.width=0.1", "ribbon.bending_modulus=2.5"])
     fm = Formulation(scene, MPI.COMM_WORLD)
     set_start(fm)
     out = OutputFields(fm)

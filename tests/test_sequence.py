@@ -14,7 +14,7 @@ from fem_ribbon.simulation import run
 
 SCENE = ROOT / "fem_ribbon" / "scenes" / "mobius_band.toml"
 QUIET = ["output.stability=false", "output.picture=false", "output.xdmf=false",
-         'output.observables=["energy", "symmetry"]', "mesh.elements=32"]
+         'output.observables=["energy", "symmetry"]', "mesh.elements=32", "mesh.sequence=[]"]
 
 
 @pytest.fixture(scope="module")

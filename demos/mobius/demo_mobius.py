@@ -44,11 +44,19 @@
 # Wunderlich's model; a viscous (proximal-point) relaxation, `initial.relax`, descends from
 # it: each step solves for the equilibrium of $E + \frac{\nu}{2}|u - u_k|^2$ under every
 # constraint, with $\nu$ lowered as the steps get easy, and a last solve at $\nu = 0$ must
-# converge.  Two discretization choices matter here:
+# converge.  Three discretization choices matter here:
 #
-# - `mesh.eta_slope = "tanh"`: $\eta' W = 2\tanh s$ with $s$ an unknown, collocated at the
-#   element ends, so the striction line can never cross an edge; the edge singularity
-#   $|\eta' W| \to 2$ is $s \to \infty$.
+# - `mesh.eta_slope = "bounded"`: $\eta' W = 2u$ with the box $|u| \le$ `mesh.slope_bound`
+#   $= 0.999999$ on the dofs of $u$, held by SNES `vinewtonrsls`, so no iterate of the
+#   descent or of Newton can put the striction line on the ribbon; at degree 2, $u$ is
+#   $\eta' W/2$ itself wherever the box is not active, and it is active only at the flat
+#   point, where $|\eta' W| \to 2$.  (`"tanh"`, $\eta' W = 2\tanh s$ collocated at the
+#   element ends, also keeps the line off the ribbon, but converges at second order only.)
+# - `mesh.refine_at` $= L/2$ with `mesh.grading = 2`: the elements shrink like $(1/N)^2$
+#   towards the flat point, where the Ritz start puts it and where the energy density
+#   concentrates; with the bounded slope, $U$ converges at order 4
+#   (`benchmarks/results/mobius_speed.md`).  `mesh.sequence = [32]` relaxes the start on 32
+#   elements, where each descent step is cheap, and carries it to 64 by Newton.
 # - `mesh.strain_penalty`: the strains $\omega$ are a DG projection of the frame's strains;
 #   the penalty $2\beta|q' - \tfrac12 q\,\omega|^2$ charges a frame that turns inside an
 #   element unseen by them.  It is a polynomial, integrated exactly; the rational
@@ -56,18 +64,19 @@
 #   quadrature points.  `unresolved_rotation` reports $4\int|q' - \tfrac12 q\omega|^2 /
 #   \int|\omega|^2$.
 #
-# The descent keeps the start's two-fold symmetry, and ends on the symmetric band with its
-# flat point on a vertex.  On this mesh that band is a saddle: the constrained Hessian has one
-# negative eigenvalue, whose mode shifts the flat point by half an element.  With
-# `output.stability` on, the run leaves the saddle along that mode by a viscous descent
-# (`relaxation.escape_saddle`; both ways for a generic saddle, one way here, where the two
-# sides of the symmetric band have the same energy) and keeps a band whose symmetry centre
-# sits mid-element, with no negative eigenvalue (`start.saddles_left` in the summary; a load
-# step that ends on a saddle is treated the same way, `saddles_left` in its observables, as
-# at $W/L = 0.01$).  The escape must keep $Lk$: a descent whose centre-line passed through
-# itself would be another band.  The saddle and the minimum differ by 0.017 in $U$ (0.09 %)
-# on 64 elements and by $2\times10^{-4}$ on 128, a discretization effect that vanishes with
-# the mesh (`benchmarks/mobius_mesh.py`).
+# The descent keeps the start's two-fold symmetry, and ends on the band with its flat point
+# on the vertex at $S = L/2$.  On the graded mesh that band is a minimum: the lowest
+# eigenvalue of the constrained Hessian is small and positive, its mode a shift of the flat
+# point that the small elements there make nearly free.  `output.stability` checks every
+# step all the same, and a step that ends on a saddle is left along its unstable mode by a
+# viscous descent (`relaxation.escape_saddle`; `saddles_left` in the summary and the
+# observables), which must keep $Lk$: a descent whose centre-line passed through itself would
+# be another band.  On a uniform mesh with the tanh slope (the former route:
+# `python demo_mobius.py mesh.eta_slope=tanh mesh.grading=1 mesh.sequence=[]`) the descent
+# ends on a saddle, whose mode shifts the flat point by half an element; the run leaves it and
+# keeps a band whose symmetry centre sits mid-element.  The saddle and the minimum differ by
+# 0.017 in $U$ (0.09 %) there on 64 elements and by $2\times10^{-4}$ on 128, a
+# discretization effect that vanishes with the mesh (`benchmarks/mobius_mesh.py`).
 #
 # Then the width is ramped (`load.ramp` on `ribbon.width`) to $W/L = 0.5$, towards the
 # aspect-ratio limit $W/L = 1/\sqrt3$ above which no paper Möbius band exists; steps Newton
@@ -172,21 +181,23 @@ if MPI.COMM_WORLD.rank == 0:
 
 # ## How far it goes, and why it stops there
 #
-# The table above is what this run measured.  On 64 elements of degree 2, every band from
+# The table above is what this run measured.  On 64 graded elements of degree 2, every band from
 # $W/L = 0.01$ to $0.5$ is closed, has $Lk = 1/2$, $|q|^2 \approx 1$ between nodes and
 # no negative eigenvalue of the constrained Hessian; the twist $Tw$ falls from 0.32 at
 # $W/L = 0.01$ to a minimum near 0.239 at $W/L \approx 0.3$ and rises again, and $U$ grows
 # steeply towards the aspect-ratio limit, as in their figure 3.  The bands flatten into nearly
 # flat triangles bounded by fans of generatrices through one edge point, where
 # $|\eta' W| \to 2$: the stress localisation of Starostin and van der Heijden (2015).
-# The natural-parameter path on this mesh stops near $W/L = 0.52$–$0.55$, where $|\eta' W|$ is
-# within $10^{-6}$ of 2 and 64 elements no longer resolve the frame at the fan's apex
-# ($|q|^2$ falls below 0.9 between nodes): so this demo ends at 0.5.  The arclength branch
+# The natural-parameter path on 64 uniform elements (tanh slope) stops near
+# $W/L = 0.52$–$0.55$, where $|\eta' W|$ is within $10^{-6}$ of 2 and the mesh no longer
+# resolves the frame at the fan's apex ($|q|^2$ falls below 0.9 between nodes): so this demo
+# ends at 0.5.  With the bounded slope, $|\eta' W|$ sits on its box, $2 \times 0.999999$, at
+# the flat point at every width.  The arclength branch
 # of `benchmarks/mobius_width_branch.py` (graded towards the flat point, up to 256 elements)
 # follows the band to $W/L \approx 0.556$–$0.561$, with no fold in $W$ and no bifurcation on
 # the way; it ends where the striction margin $1 - |\eta' W|/2$ reaches $10^{-14}$ and double
 # precision can no longer tell $\eta' W$ from 2 (its results file has the table).
 #
 # $U$ and $Tw$ at $W/L$ = 1/30, 0.1, 0.2, 0.3, 0.4 on 64, 128 and 256 elements, with their
-# rate (2) and extrapolated values, are printed by `benchmarks/mobius_widths.py`;
+# rate (2, tanh slope, uniform) and extrapolated values, are printed by `benchmarks/mobius_widths.py`;
 # `benchmarks/mobius_mesh.py` adds 32 and 512 elements at $W/L = 1/30$.
