@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["band_state", "record_rate", "relaxed_mobius", "run_or_stop", "second_stage",
-           "write_results"]
+           "write_results", "MOBIUS_QUICK", "MOBIUS_SCENE", "MOBIUS_TANH"]
 
 
 def record_rate(rows, error_key, label):
@@ -30,6 +30,10 @@ MOBIUS_SCENE = Path(__file__).resolve().parents[1] / "demos" / "mobius" / "mobiu
 # the scene's start only: relaxed at W/L = 1/30, no width steps, no dense Hessian
 MOBIUS_QUICK = ["load.steps=1", "load.max_retries=0", "load.relax=false",
                 "output.stability=false", "load.ramp=[]", "output.snapshots=[]"]
+# the scene's route when the Möbius benchmarks were written (the tanh slope, a uniform mesh, the
+# start relaxed on the mesh itself); the scene is on the bounded graded route since
+# (results/mobius_flagship_route.md), and a benchmark's own grading or slope comes after these
+MOBIUS_TANH = ["mesh.eta_slope=tanh", "mesh.grading=1", "mesh.sequence=[]"]
 
 
 def run_or_stop(scene):
@@ -64,14 +68,16 @@ def second_stage(first, scene):
 
 
 def relaxed_mobius(overrides=()):
-    """The Simulation of demos/mobius/mobius.toml relaxed at its first width, W/L = 1/30."""
+    """The Simulation of demos/mobius/mobius.toml (its former tanh uniform route, MOBIUS_TANH)
+    relaxed at its first width, W/L = 1/30."""
     from fem_ribbon import logs
     from fem_ribbon.scene import load_scene
     from fem_ribbon.simulation import run
     from fem_ribbon.solver import SolveFailure
     try:
         with logs.quiet():
-            return run(load_scene(MOBIUS_SCENE, MOBIUS_QUICK + list(overrides)), None)
+            return run(load_scene(MOBIUS_SCENE, MOBIUS_QUICK + MOBIUS_TANH + list(overrides)),
+                       None)
     except SolveFailure as failure:
         return failure.simulation
 

@@ -122,12 +122,57 @@ def summarise(runs):
             "cpu_min_s": min(cpus), "cpu_median_s": statistics.median(cpus)}
 
 
+def write_md(data, path):
+    """A short table of the record: errors, in-process and process times, the full demo."""
+    ref = data["reference_U"]
+    lines = ["# The flagship Möbius band: before and after the accurate route", "",
+             f"`benchmarks/mobius_flagship_route.py` ({Path(path).with_suffix('.json').name}), "
+             f"{data['machine']['date']}, {data['machine']['cores']} cores, load average "
+             f"{data['machine']['load_average_start'][0]:.1f} at the start and "
+             f"{data['machine']['load_average_end'][0]:.1f} at the end: the machine was shared "
+             "with other jobs, so every time is under that load (CPU times are the steadier "
+             "measure; an MPI run's CPU includes its ranks' polling).  Reference "
+             f"U = {ref['energy_normalized']:.7f} ± {ref['error_bar']:.1e} "
+             "(benchmarks/results/mobius_reference.json).", "",
+             "| route | elements | U | error | solve [s] | run [s] | negative | lowest eigenvalue "
+             "| demo serial wall / CPU [s] | demo 2 ranks wall [s] | same block serial/MPI |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for label, rec in data["routes"].items():
+        r, cli = rec["in_process"], rec["cli"]
+        serial = (f"{cli['summary_1']['wall_min_s']:.1f} / {cli['summary_1']['cpu_min_s']:.2f}"
+                  if "summary_1" in cli else "–")
+        mpi = f"{cli['summary_2']['wall_min_s']:.1f}" if "summary_2" in cli else "–"
+        same = cli.get("same_block_serial_and_mpi", "–")
+        lines.append(f"| {label} | {r['dofs']} dofs | {r['U']:.7f} | {r['error']:.1e} | "
+                     f"{r['solve_s']:.2f} | {r['run_s']:.2f} | {r['negative']} | "
+                     f"{r['lowest_eigenvalue']:.2e} | {serial} | {mpi} | {same} |")
+    lines += ["", "solve: wall_time_s.solve of the summary (relaxation, sequence, Newton); run: "
+              "the whole simulation.run in a warm process (stability included, no files); demo: "
+              "the `fem-ribbon demo` process with these --set overrides (minimum over the "
+              "repeats)."]
+    if data["full_demo"]:
+        lines += ["", "The full demo (demos/mobius/demo_mobius.py: both width scenes, stability "
+                  "at every step):", "", "| route | serial wall / CPU [s] | 2 ranks wall [s] | "
+                  "bands | saddles left | same bands serial/MPI | at W/L = 1/30 |",
+                  "|---|---|---|---|---|---|---|"]
+        for label, rec in data["full_demo"].items():
+            one, two = rec["1"], rec["2"]
+            lines.append(f"| {label} | {one['wall_s']:.1f} / {one['cpu_s']:.1f} | "
+                         f"{two['wall_s']:.1f} | {one['bands']} | {one['saddles_left']} | "
+                         f"{rec['same_bands_serial_and_mpi']} | {one['at_1_30']} |")
+    Path(path).write_text("\n".join(lines) + "\n")
+    print("written", path)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--no-full", action="store_true", help="skip the full demo")
     ap.add_argument("--out", default=str(ROOT / "benchmarks/results/mobius_flagship_route.json"))
+    ap.add_argument("--report-only", action="store_true", help="only write the .md from --out")
     args = ap.parse_args()
+    if args.report_only:
+        return write_md(json.loads(Path(args.out).read_text()), Path(args.out).with_suffix(".md"))
     U_ref = json.loads(REFERENCE.read_text())["reference"]
     data = {"benchmark": "mobius_flagship_route", "scene": str(SCENE.relative_to(ROOT)),
             "reference_U": U_ref, "routes": {}, "full_demo": {},
@@ -171,6 +216,7 @@ def main():
     data["machine"]["load_average_end"] = os.getloadavg()
     save()
     print("written", out)
+    write_md(data, out.with_suffix(".md"))
 
 
 if __name__ == "__main__":

@@ -54,7 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import MOBIUS_SCENE, relaxed_mobius, run_or_stop, write_results
+from common import MOBIUS_SCENE, MOBIUS_TANH, relaxed_mobius, run_or_stop, write_results
 import dolfinx.fem as fem
 import dolfinx.mesh
 from fem_ribbon.observables import observe
@@ -259,7 +259,7 @@ def wunderlich_path(n, p):
         "output.snapshots=[" + ",".join(repr(w * L) for w in WIDTHS[1:-1]) + "]"]
     t0 = time.perf_counter()
     _iterations.clear()
-    sim, stop = run_or_stop(load_scene(MOBIUS_SCENE, overrides))
+    sim, stop = run_or_stop(load_scene(MOBIUS_SCENE, MOBIUS_TANH + overrides))
     rows = sim.summary["observables"]
     wall = time.perf_counter() - t0
     last = None

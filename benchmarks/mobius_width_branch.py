@@ -37,7 +37,7 @@ from mpi4py import MPI
 
 import dolfinx.mesh
 
-from common import MOBIUS_SCENE, write_results
+from common import MOBIUS_SCENE, MOBIUS_TANH, write_results
 from fem_ribbon import compat, logs
 from fem_ribbon.continuation import Continuation, ContinuationSettings
 from fem_ribbon.formulation import Formulation
@@ -70,7 +70,7 @@ def scene_of(n, grading):
         h_min = 0.5 * (1.0 / (n // 2)) ** grading
         over += [f"mesh.refine_at={0.5 * L!r}", f"mesh.grading={grading}",
                  f"solver.options.snes_atol={SCALED_ATOL * (1.0 / n) / h_min:.3g}"]
-    return load_scene(MOBIUS_SCENE, over)
+    return load_scene(MOBIUS_SCENE, MOBIUS_TANH + over)
 
 
 class MarginProbe:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import MOBIUS_SCENE, run_or_stop, write_results
+from common import MOBIUS_SCENE, MOBIUS_TANH, run_or_stop, write_results
 from fem_ribbon.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,7 +31,7 @@ def at_widths(n):
                  "output.xdmf=false", "output.plots=[]",
                  "output.snapshots=[" + ",".join(repr(w * L) for w in WIDTHS[1:]) + "]"]
     t0 = time.perf_counter()
-    sim, stop = run_or_stop(load_scene(MOBIUS_SCENE, overrides))
+    sim, stop = run_or_stop(load_scene(MOBIUS_SCENE, MOBIUS_TANH + overrides))
     rows = sim.summary["observables"]
     out = {"elements": n, "wall_time_s": time.perf_counter() - t0, "stop": stop}
     for w in WIDTHS:

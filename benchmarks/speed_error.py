@@ -35,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from common import MOBIUS_QUICK, MOBIUS_SCENE  # noqa: E402
+from common import MOBIUS_QUICK, MOBIUS_SCENE, MOBIUS_TANH  # noqa: E402
 
 ELASTICA = ROOT / "demos" / "elastica" / "elastica.toml"
 HELIX = ROOT / "fem_ribbon" / "scenes" / "helical_ribbon.toml"
@@ -91,7 +91,8 @@ CASES = {
          Disc("P3", 3, (), (16, 32, 64, 128))),
         "richardson", "relative error of the energy E", "P3", "P3"),
     "mobius": Case(
-        "mobius", MOBIUS_SCENE, tuple(MOBIUS_QUICK),
+        # P2 and P2 graded: the tanh slope (MOBIUS_TANH); the bounded route names its own keys
+        "mobius", MOBIUS_SCENE, tuple(MOBIUS_QUICK + MOBIUS_TANH),
         # no P3: mesh.eta_slope = "tanh" needs degree <= 2; at P3 eta' crossed |eta' W| = 2
         # between the collocation points and U fell below the P2 limit (results/mobius_p3.md)
         (Disc("P2", 2, (), (64, 128, 256, 512)),

@@ -248,7 +248,9 @@ def mobius_result(summary):
               "width, in a normalization",
               "  we infer to differ from U by pi (from this agreement, not derived); U converges "
               "with the mesh",
-              "  (second order): demos/mobius and benchmarks/mobius_mesh.py"]
+              "  (order 4 with the bounded slope graded at the flat point, 2 with tanh on a "
+              "uniform mesh):",
+              "  demos/mobius and benchmarks/mobius_speed.py"]
     return "\n".join(lines)
 
 

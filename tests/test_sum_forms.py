@@ -15,7 +15,9 @@ from fem_ribbon.scene import load_scene
 @pytest.mark.parametrize("scene", ["elastica/elastica.toml", "mobius/mobius.toml",
                                    "cylindrical_ring/cylindrical_ring_rod.toml"])
 def test_the_forms_are_the_pairwise_sums(scene):
-    fm = Formulation(load_scene(ROOT / "demos" / scene, ["mesh.elements=4", "mesh.degree=2"]),
+    # no mesh.sequence: the Möbius scene's [32] must lie below mesh.elements
+    fm = Formulation(load_scene(ROOT / "demos" / scene, ["mesh.elements=4", "mesh.degree=2",
+                                                         "mesh.sequence=[]"]),
                      MPI.COMM_SELF)
     lagrangian = sum(fm.terms.values())
     assert fm.lagrangian.signature() == lagrangian.signature()
