@@ -160,6 +160,8 @@ def write_md(data, path):
             lines.append(f"| {label} | {one['wall_s']:.1f} / {one['cpu_s']:.1f} | "
                          f"{two['wall_s']:.1f} | {one['bands']} | {one['saddles_left']} | "
                          f"{rec['same_bands_serial_and_mpi']} | {one['at_1_30']} |")
+    if data.get("notes"):
+        lines += ["", "Notes:", ""] + [f"- {n}" for n in data["notes"]]
     Path(path).write_text("\n".join(lines) + "\n")
     print("written", path)
 
