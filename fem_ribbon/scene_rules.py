@@ -551,7 +551,9 @@ def _check_sequence(s):
     counts = list(seq) + [s.mesh.elements]
     if seq[0] < 2 or any(b <= a for a, b in zip(counts, counts[1:])):
         fail("mesh.sequence", f"must be increasing element counts >= 2, each below "
-                              f"mesh.elements = {s.mesh.elements}, got {list(seq)}")
+                              f"mesh.elements = {s.mesh.elements}, got {list(seq)}; with "
+                              "fewer elements, lower its counts or set mesh.sequence = [] (the "
+                              "start relaxed on mesh.elements itself)")
     if not s.initial.relax:
         fail("mesh.sequence", "carries a relaxed start up to mesh.elements: it needs "
                               "initial.relax = true")
