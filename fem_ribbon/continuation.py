@@ -31,7 +31,11 @@ constrained Hessian (fem_ribbon.stability).  Between two points
   across a fold), and the zeros apart from the fold's are bifurcations.
 At a located bifurcation the branch can be switched: the new branch starts along the critical
 mode φ, with τ = (φ, 0) (exact for a pitchfork; for a transcritical point the hyperplane
-orthogonal to φ still cuts the other branch).
+orthogonal to φ still cuts the other branch).  A pitchfork met along its bifurcated branch is
+that branch's fold (t − t* ∝ φ², with no lasting count change); the symmetric branch it comes
+from is followed through it by switch_to_symmetric, from the located fold along the tangent
+J v = −∂F/∂t, v ⊥ ker J, or from the one equilibrium just past the fold (beyond_fold), the
+bordered system being singular at such a point.
 
 A start the arclength cannot leave is degenerate: a flat, straight strip whose ends are moved
 in a way no nearby flat state can follow has no smooth branch through it (the shape grows like
@@ -599,6 +603,133 @@ class Continuation:
         norm = math.sqrt(self._dot(offset, offset) + dt**2)
         offset.scale(1.0 / norm)
         self.follow(branch, offset, dt / norm, start_kind="switch", iterations=its)
+        return branch
+
+    def symmetric_tangent(self, special):
+        """At a located special (its state), the unit tangent (v, v_t), v_t > 0, of the branch
+        that passes through it with a nonzero speed in t: v solves J v = −∂F/∂t orthogonally
+        to the kernel n of J.
+
+        A pitchfork reached along its bifurcated branch is that branch's fold (t − t* ∝ φ², φ
+        the critical mode's amplitude); the symmetric branch crosses it, ∂F/∂t being
+        symmetric and so in the range of J.  n is one inverse iteration J⁻¹φ from the critical
+        mode φ (the constrained Hessian's mode of least |eigenvalue|, or the special's own),
+        which adds the multipliers' part; J⁻¹(−∂F/∂t) is dominated by n next to the singular
+        point, and the W-orthogonal projection off n keeps the rest (the bordered system
+        [[J, n], [nᵀW, 0]] solved by block elimination)."""
+        p = self.p
+        p.set_parameter(special.t)
+        p.set_state(special.state)
+        if getattr(p, "box", None) is not None:
+            p.residual_norm()  # the active set of this state
+        if special.mode is not None:
+            phi = special.mode.copy()
+        else:
+            values, modes = self.spectrum(vectors=True)
+            k = int(np.argmin(np.abs(values)))
+            phi = modes.pop(k)
+            for m in modes:
+                m.destroy()
+        # no null pivots: n is the very component they would drop
+        pivot, p.null_pivot = p.null_pivot, np.finfo(float).tiny
+        try:
+            self._factor(0.0)
+            n = p.solve(phi, phi.duplicate())
+            Ft = p.dF_dt(p.solver.b.duplicate())
+            Ft.scale(-1.0)
+            v = p.solve(Ft, Ft.duplicate())
+        finally:
+            p.null_pivot = pivot
+        n.scale(1.0 / math.sqrt(self._dot(n, n)))
+        v.axpy(-self._dot(n, v), n)
+        norm = math.sqrt(self._dot(v, v) + 1.0)
+        v.scale(1.0 / norm)
+        for w in (phi, n, Ft):
+            w.destroy()
+        return v, 1.0 / norm
+
+    def beyond_fold(self, special):
+        """An equilibrium just past a fold (a Special between two points of a branch), on the
+        side of t where the folded branch does not go: there, next to a pitchfork met as the
+        fold of its bifurcated branch, the one equilibrium near is the symmetric branch's.
+
+        The probe is t_ext + σ 2^k ds |τ_t| (k = 0, 1, 2, 3): t_ext the bracket's point nearest
+        the fold in t, σ the sign of τ_t before the fold, ds the step's arclength; the t-rate
+        falls to 0 at the fold, so the first probe is past it.  Newton (up to four times
+        max_newton: the critical mode's amplitude decays only geometrically while J is nearly
+        singular) starts from that point.  Returns True if it converged (the state is set)."""
+        branch = self.branches[special.branch - 1]
+        i, j = special.between
+        a, b = branch.points[i], branch.points[j]
+        sigma = 1.0 if a.tangent_t > 0.0 else -1.0
+        near = max((i, j), key=lambda k: sigma * branch.points[k].t)
+        rate = b.ds * max(abs(a.tangent_t), abs(b.tangent_t))
+        newton = self.s.max_newton
+        self.s.max_newton = 4 * newton
+        try:
+            for k in range(4):
+                t = branch.points[near].t + sigma * 2.0**k * rate
+                if self.solve_at(t, branch.states[near]):
+                    return True
+                log.info(f"  no equilibrium past the fold at t = {t:.8g}: {self.last_failure}")
+        finally:
+            self.s.max_newton = newton
+        return False
+
+    def switch_to_symmetric(self, special, direction=1, beyond=False):
+        """A new branch through a fold that is a pitchfork met from its bifurcated side: the
+        symmetric branch it bifurcates from, towards increasing t (direction 1) or decreasing
+        t (−1).  From the located fold (its state) along symmetric_tangent; or, if the fold was
+        not located (the bordered system is singular at such a point: the corrector stalls
+        there) or `beyond`, from the equilibrium past it (beyond_fold), the branch then crossing
+        the pitchfork as a located bifurcation if it goes back through it."""
+        if direction not in (1, -1):
+            raise ValueError(f"direction must be 1 or -1, not {direction!r}")
+        if special.state is None and (special.kind != "fold" or special.branch > len(self.branches)):
+            raise ValueError(f"the {special.kind} at t = {special.t:.8g} was not located and "
+                             f"is no fold of a followed branch: no state to switch from")
+        branch = Branch(len(self.branches) + 1, origin=special)
+        if special.state is None or beyond:
+            found = self.beyond_fold(special)
+            self.branches.append(branch)
+            if not found:
+                branch.stop_reason = f"no equilibrium past the {special.kind}: {self.last_failure}"
+                log.info(f"  branch {branch.number}: {branch.stop_reason}")
+                return branch
+            zero = self.p.u.duplicate()
+            zero.set(0.0)
+            self.follow(branch, zero, float(direction), start_kind="switch")
+            zero.destroy()
+            return branch
+        self.branches.append(branch)
+        u0 = special.state
+        try:
+            v, v_t = self.symmetric_tangent(special)
+        except LinearSolveError as err:
+            branch.stop_reason = f"no symmetric tangent at the {special.kind}: {err}"
+            log.info(f"  branch {branch.number}: {branch.stop_reason}")
+            return branch
+        v.scale(float(direction))
+        ds = self.s.ds
+        for _ in range(20):  # the first step, cut until it converges
+            ok, its, res, why = self.correct(u0, special.t, v, direction * v_t, ds)
+            if ok:
+                break
+            ds *= 0.5
+        v.destroy()
+        if not ok:
+            branch.stop_reason = f"could not leave the {special.kind} along the symmetric branch: {why}"
+            branch.failure = {"reason": why, "iterations": its, "residual": float(res),
+                              "t": special.t, "point": None, "ds": ds}
+            log.info(f"  branch {branch.number}: {branch.stop_reason}")
+            return branch
+        offset = self.p.state()
+        offset.axpy(-1.0, u0)
+        dt = self.p.t - special.t
+        norm = math.sqrt(self._dot(offset, offset) + dt**2)
+        offset.scale(1.0 / norm)
+        self.follow(branch, offset, dt / norm, start_kind="switch", iterations=its)
+        offset.destroy()
         return branch
 
     # -- the whole run ----------------------------------------------------------------------

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from petsc4py import PETSc
 
-from fem_ribbon.continuation import Continuation, ContinuationSettings
+from fem_ribbon.continuation import Continuation, ContinuationSettings, Special
 
 C = 0.02
 
@@ -110,3 +110,100 @@ def test_the_pitchfork_beside_a_fold_can_be_followed():
         assert abs(y * y - (C - x)) < 1e-9
         assert p.t == pytest.approx(x * x + 0.5 * (C - x), abs=1e-9)
         assert abs(y) > 0.0 or p.kind == "switch"
+
+
+
+C_SIDE = 0.5  # the pitchfork at (x, t) = (c, c²) with the emanating branch below it in t
+
+
+class PitchforkFromItsSide(FoldAndPitchfork):
+    """The system above with c = 1/2: the emanating branch, t = c² − y²/2 + y⁴, stable and
+    below c² in t, goes through y = 0 at the pitchfork, its fold; the branch y = 0, x² = t,
+    is stable above c² (count 0) and has one negative eigenvalue (x − c) below it."""
+
+    def _gradient(self, x, y):
+        return np.array([x * x - self.t + 0.5 * y * y, (x - C_SIDE) * y + y**3])
+
+    def _hessian(self):
+        x, y = self.u.array
+        return np.array([[2.0 * x, y], [y, x - C_SIDE + 3.0 * y * y]])
+
+    def solve(self, rhs, out):
+        # as MUMPS's null pivots in fem_ribbon.problem: components along singular values
+        # below null_pivot ‖J‖ are dropped (the branch y = 0 crosses the exact pitchfork)
+        out.array[:] = np.linalg.lstsq(self.J, rhs.array, rcond=self.null_pivot or None)[0]
+        return out
+
+
+def side_continuation(y0=0.4, ds=0.01):
+    """The emanating branch followed from y = y0 > 0 through the pitchfork at y = 0."""
+    x0 = C_SIDE - y0 * y0
+    problem = PitchforkFromItsSide(x0, x0 * x0 + 0.5 * y0 * y0)
+    problem.u.array[1] = y0
+    settings = ContinuationSettings(ds=ds, ds_min=1e-6, ds_max=ds, max_points=14, t_min=0.1,
+                                    t_max=0.5, direction=1, eigenvalues=2, metric="dofs")
+    cont = Continuation(problem, settings)
+    cont.run()
+    return cont
+
+
+def check_symmetric(cont, branch, sign):
+    """Every point of `branch` past its first is on y = 0, x² = t, on the side `sign` of the
+    pitchfork in t, with the count of that side."""
+    assert len(branch.points) > 3, branch.stop_reason
+    for p, u in zip(branch.points[1:], branch.states[1:]):
+        x, y = u.array
+        assert abs(y) < 1e-10 and abs(x * x - p.t) < 1e-10, (p.t, x, y)
+        if sign * (x - C_SIDE) > 1e-12:
+            assert p.negative == (0 if x > C_SIDE else 1), (p.t, x, p.negative)
+
+
+def test_the_emanating_branch_folds_at_the_pitchfork():
+    """The case under test: the fold at y = 0 between two points, with no count change."""
+    cont = side_continuation()
+    ys = [u.array[1] for u in cont.branches[0].states]
+    assert ys[0] > 0.0 > min(ys)
+    folds = [sp for sp in cont.specials if sp.kind == "fold"]
+    assert len(folds) == 1 and abs(folds[0].t - C_SIDE**2) < 0.01
+    assert folds[0].negative_before == folds[0].negative_after == 0
+
+
+def test_the_symmetric_branch_is_followed_from_past_an_unlocated_fold():
+    """switch_to_symmetric from the fold (located or not) by the equilibrium past it: upwards,
+    the stable y = 0; downwards, through the pitchfork, located as a bifurcation at c² to
+    1e-9 with the count 0 -> 1, then the unstable y = 0."""
+    cont = side_continuation()
+    fold = next(sp for sp in cont.specials if sp.kind == "fold")
+    up = cont.switch_to_symmetric(fold, 1, beyond=True)
+    check_symmetric(cont, up, 1.0)
+    assert all(p.t > C_SIDE**2 for p in up.points) and up.points[-1].t > 0.3
+    down = cont.switch_to_symmetric(fold, -1, beyond=True)
+    check_symmetric(cont, down, -1.0)
+    assert down.points[-1].t < C_SIDE**2
+    crossing = [sp for sp in cont.specials if sp.branch == down.number]
+    assert len(crossing) == 1 and crossing[0].kind == "bifurcation"
+    assert abs(crossing[0].t - C_SIDE**2) < 1e-9
+    assert (crossing[0].negative_before, crossing[0].negative_after) == (0, 1)
+
+
+def test_the_symmetric_tangent_at_the_pitchfork_and_the_switch_from_it():
+    """At a state 1e-7 off the pitchfork (J nearly singular along y) the tangent of x² = t,
+    dx/dt = 1/(2c) and no y, to 1e-6; switch_to_symmetric from that state in both directions."""
+    cont = side_continuation()
+    state = cont.p.u.duplicate()
+    state.array[:] = (C_SIDE, 1e-7)
+    at = Special("fold", 1, (0, 1), C_SIDE**2, 0.0, 0, 0, state=state)
+    v, v_t = cont.symmetric_tangent(at)
+    assert v_t > 0.0
+    assert abs(v.array[0] / v_t - 0.5 / C_SIDE) < 1e-6 and abs(v.array[1]) < 1e-6 * v_t
+    check_symmetric(cont, cont.switch_to_symmetric(at, 1), 1.0)
+    check_symmetric(cont, cont.switch_to_symmetric(at, -1), -1.0)
+
+
+def test_switch_to_symmetric_refuses_bad_input():
+    cont = side_continuation()
+    unlocated = Special("bifurcation", 1, (0, 1), 0.2, 1e-3, 0, 1)
+    with pytest.raises(ValueError, match="not located"):
+        cont.switch_to_symmetric(unlocated)
+    with pytest.raises(ValueError, match="direction"):
+        cont.switch_to_symmetric(cont.specials[0], 0)
