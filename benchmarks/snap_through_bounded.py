@@ -7,6 +7,11 @@ for `--branch-points` points, its folds and count changes located.  Wunderlich r
 mesh.eta_slope = "bounded" (the fan |eta' W| -> 2 as an active bound, fan_bound.md); Sadowsky
 with mesh.strain_penalty = 1; the rod as it is.  Each point: d/L, the energy, the lateral end
 force R_y [B/L^2], the negative count, the lowest eigenvalues, max |eta' W|, the active dofs.
+With `--symmetric N`, the mirror-symmetric (S-shaped) family is followed too: from the
+emanating branch's fold at its mirror state (the pitchfork d*, Continuation.switch_to_symmetric:
+from that fold if located, else from the equilibrium just past it), up to N points towards
+larger d (branch 3, to 2 `--after` points past its first fold) and N towards smaller d (branch
+4, from branch 3's first point: through d*, located there as a bifurcation, down to d = 0).
     PYTHONPATH=$PWD:$PWD/benchmarks .venv/bin/python benchmarks/snap_through_bounded.py \
         --case wunderlich --width 0.1 --elements 96 [--out benchmarks/results/snap_bounded_runs/x.json]
 """
@@ -58,7 +63,48 @@ def continuation_class(after, stop_at_mirror=True):
                     and None not in z and z[0] * z[-1] < 0.0):
                 self._mirrored = True
                 self.s.max_points = min(self.s.max_points, len(branch.points) + after)
+            # the S family upwards: a few points past its first fold (it comes back unstable)
+            if (branch.number == 3 and not getattr(self, "_folded", False)
+                    and any(sp.kind == "fold" for sp in branch.specials)):
+                self._folded = True
+                self.s.max_points = min(self.s.max_points, len(branch.points) + 2 * after)
     return Capped
+
+
+def mirror_fold(cont):
+    """The emanating branch's fold at its mirror state: the fold of branch 2 whose two points
+    have z_mid of opposite signs, else its fold of largest d; None if it has none."""
+    if len(cont.branches) < 2:
+        return None
+    branch = cont.branches[1]
+    folds = [sp for sp in branch.specials if sp.kind == "fold"]
+    z = [p.observables.get("z_mid") for p in branch.points]
+    for sp in folds:
+        i, j = sp.between
+        if None not in (z[i], z[j]) and z[i] * z[j] <= 0.0:
+            return sp
+    return max(folds, key=lambda sp: sp.t, default=None)
+
+
+def symmetric_family(cont, pitchfork, points):
+    """The S family through the pitchfork: up in d from it (switch_to_symmetric), then down
+    from that branch's first point, so that the down branch crosses d* as a located
+    bifurcation."""
+    from fem_ribbon.continuation import Branch
+    up = cont.switch_to_symmetric(pitchfork, 1)
+    if not up.points:
+        cont.switch_to_symmetric(pitchfork, -1)
+        return
+    cont.p.set_parameter(up.points[0].t)
+    cont.p.set_state(up.states[0])
+    cont.s.max_points = points
+    down = Branch(len(cont.branches) + 1, origin=pitchfork)
+    cont.branches.append(down)
+    tau_u, tau_t = up.tangents[0]
+    back = tau_u.copy()
+    back.scale(-1.0)
+    cont.follow(down, back, -tau_t, start_kind="switch")
+    back.destroy()
 
 
 def point_row(p, scale):
@@ -69,7 +115,7 @@ def point_row(p, scale):
 
 
 def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_points=40,
-        after=4, branch_points=40, sign=1.0, stop_at_mirror=True):
+        after=4, branch_points=40, sign=1.0, stop_at_mirror=True, symmetric_points=0):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
     from fem_ribbon.continuation import ContinuationSettings
     from fem_ribbon.observables import observe as observe_scene
@@ -92,6 +138,10 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
         z = sampler.at(S_samples, names=("x", "q"))["x"][:, 2] / fm.scales.length
         out["z_mid"] = float(z[len(z) // 2])
         out["max_abs_z"] = float(np.abs(z).max())
+        # the defects of the two symmetries (S -> L - S): z even (the arch, the main branch's
+        # rotation about e_z), z odd (the S shape, the inversion through the chord's centre)
+        out["z_even_defect"] = float(np.abs(z - z[::-1]).max())
+        out["z_odd_defect"] = float(np.abs(z + z[::-1]).max())
         if has_eta:
             problem.residual_norm()  # the active set here
             out["active"] = problem.active_count()
@@ -107,6 +157,11 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
         if bifs:
             cont.s.max_points = branch_points
             cont.switch(bifs[0], sign)
+            pitchfork = mirror_fold(cont)
+            if symmetric_points and pitchfork is not None:
+                cont.s.max_points = symmetric_points
+                cont.s.t_min = -0.02  # the S family down to d = 0
+                symmetric_family(cont, pitchfork, symmetric_points)
     points = [point_row(p, scale) for b in cont.branches for p in b.points]
     specials = [{"kind": sp.kind, "branch": sp.branch, "d_over_L": sp.t * scale,
                  "error": sp.t_error * scale, "negative_before": sp.negative_before,
@@ -137,11 +192,13 @@ def main():
     ap.add_argument("--sign", type=float, default=1.0)
     ap.add_argument("--whole-loop", action="store_true",
                     help="follow the emanating branch past its mirror-symmetric state")
+    ap.add_argument("--symmetric", type=int, default=0, metavar="N",
+                    help="follow the mirror-symmetric family from d* for N points each way")
     ap.add_argument("--out", default="")
     args = ap.parse_args()
     rec = run(args.case, args.elements, args.width, args.bound, args.ds, args.ds_max,
               args.main_points, args.after, args.branch_points, args.sign,
-              not args.whole_loop)
+              not args.whole_loop, args.symmetric)
     for sp in rec.get("specials", []):
         print(f"branch {sp['branch']}: {sp['kind']} at d/L = {sp['d_over_L']:.6g} "
               f"(± {sp['error']:.1e}) {sp['negative_before']} -> {sp['negative_after']}")

@@ -1,7 +1,9 @@
 """Gathers benchmarks/results/snap_bounded_runs/*.json (benchmarks/snap_through_bounded.py)
 into benchmarks/results/snap_through_bounded.json: per run the specials and branch stops, per
 case the thresholds on two meshes and their difference; and draws the bifurcation diagram
-(lateral end force R_y against d/L, stable solid, unstable dashed) of every run.
+(lateral end force R_y against d/L, stable solid, unstable dashed) of every run.  The runs in
+snap_symmetric_runs/ (driver --symmetric: with the S family through d*, branches 3 and 4)
+replace those of the same case, width and mesh in snap_bounded_runs/.
     PYTHONPATH=$PWD:$PWD/benchmarks .venv/bin/python benchmarks/snap_through_bounded_report.py
 """
 import json
@@ -10,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 RUNS = Path("benchmarks/results/snap_bounded_runs")
+SYMMETRIC_RUNS = Path("benchmarks/results/snap_symmetric_runs")
 OUT = Path("benchmarks/results/snap_through_bounded.json")
 PNG = Path("benchmarks/results/snap_through_bounded.png")
 
@@ -67,7 +70,39 @@ def summary(r):
     out["d_star"] = max(near + [top["d_over_L"]])
     if None not in z:
         out["mirror_reached"] = bool(any(a * b <= 0.0 for a, b in zip(z, z[1:])))
+    out.update(symmetric_summary(r))
     return out
+
+
+def symmetric_summary(r):
+    """The S family's thresholds (branches 3, up from d*, and 4, down from it): d_star_S, its
+    located crossing of d* (a count change 0 <-> 1 within 5e-3 of branch 2's largest d); d_fold_S, its first fold going up (the
+    largest d of the stable S state: past it the strip snaps again) with the count change
+    there and any bifurcation beside it; its counts; its largest symmetry defect."""
+    pts3 = [p for p in r["points"] if p["branch"] == 3]
+    if not pts3:
+        return {}
+    sps = r.get("specials", [])
+    # the crossing of d*: on branch 4 if branch 3 started above d* (from the located fold),
+    # on branch 3 if it started below (from past an unlocated fold that is a minimum in d)
+    d2 = max([p["d_over_L"] for p in r["points"] if p["branch"] == 2], default=np.nan)
+    cross = [sp for sp in sps if sp["branch"] in (3, 4) and sp["kind"] == "bifurcation"
+             and sp["located"] and abs(sp["d_over_L"] - d2) < 5e-3]
+    folds = [sp for sp in sps if sp["branch"] == 3 and sp["kind"] == "fold"]
+    first = folds[0] if folds else None
+    beside = [sp for sp in sps if sp["branch"] == 3 and sp["kind"] == "bifurcation" and first
+              and abs(sp["d_over_L"] - first["d_over_L"]) < 1e-3]
+    pts = pts3 + [p for p in r["points"] if p["branch"] == 4]
+    return {"d_star_S": cross[0]["d_over_L"] if cross else None,
+            "d_fold_S": first and first["d_over_L"],
+            "fold_S_count": first and [first["negative_before"], first["negative_after"]],
+            "fold_S_located": first and first["located"],
+            "bifurcation_beside_fold_S": [[sp["d_over_L"], sp["negative_before"],
+                                           sp["negative_after"]] for sp in beside],
+            "R_y_at_fold_S": first and first.get("end_force_y"),
+            "S_max_d": max(p["d_over_L"] for p in pts3),
+            "S_counts_up": counts_along(r, 3), "S_counts_down": counts_along(r, 4),
+            "S_max_odd_defect": max(p.get("z_odd_defect", np.nan) for p in pts)}
 
 
 def plot(records):
@@ -85,7 +120,7 @@ def plot(records):
                 pts = [p for p in r["points"] if p["branch"] == b]
                 X = np.array([p["d_over_L"] for p in pts])
                 Y = np.array([p["end_force_y"] for p in pts]) / force_unit(r)
-                colour = f"C{2 * k + b - 1}"
+                colour = f"C{(4 * k + b - 1) % 10}"
                 for i in range(len(pts) - 1):
                     stable = pts[i]["negative"] == 0 and pts[i + 1]["negative"] == 0
                     ax.plot(X[i:i + 2], Y[i:i + 2], "-" if stable else "--", color=colour,
@@ -107,11 +142,15 @@ def plot(records):
 
 
 def main():
-    records = [json.loads(f.read_text()) for f in sorted(RUNS.glob("*.json"))]
+    symmetric = {f.name: f for f in sorted(SYMMETRIC_RUNS.glob("*.json"))}
+    files = [symmetric.pop(f.name, f) for f in sorted(RUNS.glob("*.json"))] + list(symmetric.values())
+    records = [json.loads(f.read_text()) for f in files]
+    for r, f in zip(records, files):
+        r["source"] = str(f)
     runs = []
     for r in records:
         row = {k: r.get(k) for k in ("case", "width", "bound", "elements", "delta_over_L",
-                                     "d_max", "wall_time_s", "stage1_failure")}
+                                     "d_max", "wall_time_s", "stage1_failure", "source")}
         row["specials"] = thresholds(r)
         row["branches"] = r.get("branches", [])
         row["count_runs"] = {b["number"]: counts_along(r, b["number"]) for b in r.get("branches", [])}
