@@ -91,7 +91,8 @@ def test_rod_symmetric_family_through_d_star(rod):
     d_star = next(sp["d_over_L"] for sp in rod["specials"] if sp["branch"] == 2)
     for p in up + down:
         assert p["z_odd_defect"] < 1e-8 and p["z_even_defect"] > 0.05, p
-        assert p["negative"] == (0 if p["d_over_L"] > d_star else 1), p
+        if abs(p["d_over_L"] - d_star) > 1e-6:  # a point at the pitchfork has a zero eigenvalue
+            assert p["negative"] == (0 if p["d_over_L"] > d_star else 1), p
     assert all(p["d_over_L"] > d_star for p in up)
     assert min(p["d_over_L"] for p in down) < d_star
     crossing = [sp for sp in rod["specials"] if sp["branch"] == 4]
