@@ -13,6 +13,7 @@ import numpy as np
 
 RUNS = Path("benchmarks/results/snap_bounded_runs")
 SYMMETRIC_RUNS = Path("benchmarks/results/snap_symmetric_runs")
+BRANCH_NAMES = {1: "main", 2: "emanating", 3: "S family up", 4: "S family down"}
 OUT = Path("benchmarks/results/snap_through_bounded.json")
 PNG = Path("benchmarks/results/snap_through_bounded.png")
 
@@ -113,8 +114,12 @@ def plot(records):
     for r in records:
         groups.setdefault(label(r), []).append(r)
     n = len(groups)
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8), dpi=110, squeeze=False)
-    for ax, (name, rs) in zip(axes[0], sorted(groups.items())):
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.6 * cols, 4.6 * rows), dpi=110, squeeze=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    for ax, (name, rs) in zip(axes.flat, sorted(groups.items())):
         for k, r in enumerate(sorted(rs, key=lambda r: r["elements"])):
             for b in sorted({p["branch"] for p in r["points"]}):
                 pts = [p for p in r["points"] if p["branch"] == b]
@@ -124,7 +129,8 @@ def plot(records):
                 for i in range(len(pts) - 1):
                     stable = pts[i]["negative"] == 0 and pts[i + 1]["negative"] == 0
                     ax.plot(X[i:i + 2], Y[i:i + 2], "-" if stable else "--", color=colour,
-                            lw=1.4, label=f"N={r['elements']} branch {b}" if i == 0 else None)
+                            lw=1.4, label=f"N={r['elements']} {BRANCH_NAMES.get(b, b)}"
+                            if i == 0 else None)
             for sp in r["specials"]:
                 if sp.get("end_force_y") is not None:
                     ax.plot([sp["d_over_L"]], [sp["end_force_y"] / force_unit(r)],
