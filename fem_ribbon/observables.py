@@ -33,6 +33,7 @@ class Sampler:
             "energy_change": 0 if delta is None else delta * fm.dx,
         })
         self._tree = compat.bounding_box_tree(fm.mesh)  # the mesh never moves
+        self._copies = {}  # field name -> its Function, refreshed from the state at each use
 
     @property
     def scales(self):
@@ -48,6 +49,17 @@ class Sampler:
         """A standalone copy of one unknown field."""
         return self.fm.space.get(self.fm.u, name)
 
+    def _current(self, name):
+        """One unknown field of the current state, in a Function built once per field: under
+        MPI each new Function sets up its ghost exchange, a collective, and `at` runs at every
+        load step."""
+        f = self._copies.get(name)
+        if f is None:
+            f = self._copies[name] = self.field(name)
+        else:
+            f.x.array[:] = self.fm.u.x.array[self.fm.space.collapse(name)[1]]
+        return f
+
     def at(self, S, names=("x", "q", "R", "omega", "M", "eta", "lam")):
         """Dict of arrays (n, ...) at stations S [m], in the user's units; adds d1, d2, d3 and
         M_spatial."""
@@ -55,12 +67,16 @@ class Sampler:
         pts = np.zeros((len(S), 3))
         pts[:, 0] = np.clip(S, 0.0, self.fm.length)
         embed = getattr(self.fm, "embed_point_values", None)  # the planar reduction's 3D values
+        # the cells holding the points are found, and the values gathered, once for all the
+        # fields: each eval_at_points is two collectives
         if embed is not None:
-            raw = embed(lambda n: compat.eval_at_points(self.field(n), pts, self._tree), names)
+            planar = list(self.fm.names)
+            values = dict(zip(planar, compat.eval_many_at_points(
+                [self._current(n) for n in planar], pts, self._tree)))
+            raw = embed(values.__getitem__, names)
         else:
             names = [n for n in names if n in self.fm.index]
-            # the cells holding the points are found once for all the fields
-            raw = dict(zip(names, compat.eval_many_at_points([self.field(n) for n in names],
+            raw = dict(zip(names, compat.eval_many_at_points([self._current(n) for n in names],
                                                              pts, self._tree)))
         out = {n: v * self.scales.factor(FIELD_DIMENSIONS.get(n, ONE)) for n, v in raw.items()}
         q = out["q"].T
