@@ -221,6 +221,10 @@ _LAST = {}  # this process's last Simulation: its compiled forms serve the next 
 # a case by: the leader's pid (its temporary directory) and COMM_WORLD rank (the record's rank)
 _GROUP = {"comm": MPI.COMM_SELF, "pid": os.getpid(), "rank": MPI.COMM_WORLD.rank}
 _SPLITS = {}  # (communicator handle, K) -> (group, leaders): split once, kept for reuse
+# how long [s] a rank whose case raised waits for the rest of its group to come out of the case
+# (_agree): they come out at once when the error was collective (a scene error, a diverged
+# solve), never when it was this rank's alone
+GROUP_AGREE_TIMEOUT_S = 120.0
 
 
 def check_ranks_per_case(k, size):
@@ -247,10 +251,47 @@ def _split(comm, k):
 
 
 def _join(group):
-    """Make `group` this process's solving communicator; its leader's pid and rank shared."""
+    """Make `group` this process's solving communicator; its leader's pid and rank shared.
+    Collective on `group` (and on the group it leaves, whose outcome communicator is freed)."""
     named = (os.getpid(), MPI.COMM_WORLD.rank)
     pid, rank = group.bcast(named, root=0) if group.size > 1 else named
-    _GROUP.update(comm=group, pid=pid, rank=rank)
+    old = _GROUP.get("outcome")
+    if old is not None:
+        old.Free()
+    # a duplicate for _agree alone: its collective can never match one of the solve's
+    outcome = group.Dup() if group.size > 1 else None
+    _GROUP.update(comm=group, pid=pid, rank=rank, outcome=outcome)
+
+
+def _agree(failed, what):
+    """Whether `what` (a case, a warm-up) failed on some ranks of this process's group but not
+    on all (False when solving alone), agreed once each has left it.  Collective on the group.
+
+    A rank whose solve raised alone leaves the others inside one of the solve's collectives on
+    the group, where they would wait for it for good: if the rest of the group has not come
+    out within GROUP_AGREE_TIMEOUT_S, the rank logs why and aborts the whole MPI job (nothing
+    else can free ranks blocked in a collective), rather than let the sweep hang."""
+    check = _GROUP.get("outcome")
+    if check is None:  # solving alone
+        return False
+    flags = np.array([int(failed), int(not failed)], dtype=np.int32)
+    anyone = np.zeros_like(flags)  # (some rank failed, some rank did not)
+    request = check.Iallreduce(flags, anyone, op=MPI.MAX)
+    if not failed:  # if another rank failed alone, it aborts: no timeout needed here
+        request.Wait()
+        return bool(anyone.all())
+    deadline = time.monotonic() + GROUP_AGREE_TIMEOUT_S
+    while not request.Test():
+        if time.monotonic() > deadline:
+            log.error(f"fem_ribbon sweep: {what} raised on rank {MPI.COMM_WORLD.rank} while "
+                      f"the other ranks of its group (--ranks-per-case {check.size}) have not "
+                      f"come out of it in {GROUP_AGREE_TIMEOUT_S:g} s: they wait in a "
+                      "collective for this rank; aborting the MPI job")
+            for handler in logging.getLogger("fem_ribbon").handlers + logging.getLogger().handlers:
+                handler.flush()
+            MPI.COMM_WORLD.Abort(1)
+        time.sleep(0.01)
+    return bool(anyone.all())
 
 
 def _solve_case(job, case, state):
@@ -292,6 +333,14 @@ def _solve_case(job, case, state):
         next_state = sim.start_state if sim is not None and not job["follow"] else None
         if sim is not None:
             _LAST["sim"] = sim
+    if _agree(record["status"] == "failed", f"case {case.index}"):
+        # it failed on some ranks of the group only (after the solve's last collective): the
+        # case failed, and no rank keeps its objects, which the next case's reuse must agree on
+        if record["status"] == "ok":
+            record.update(status="failed", error="GroupFailure",
+                          message="the case raised on another rank of its group")
+        next_state = None
+        _LAST.pop("sim", None)
     record["wall_time_s"] = time.perf_counter() - t0
     if leader:
         _write_case(out, case, tmp, final, record)
@@ -394,8 +443,11 @@ def _warm_up(job, case):
         fm = formulation_of(scene, _GROUP["comm"])
         solver = NonlinearSolver(fm, scene.solver.prefix, scene.solver.options, job["petsc"])
         _LAST["sim"] = Simulation({}, fm, solver, Sampler(fm), OutputFields(fm), [], {})
+        failed = False
     except Exception:  # the case itself will record what is wrong
-        pass
+        failed = True
+    if _agree(failed, "the warm-up"):  # the group's ranks must agree on what the case reuses
+        _LAST.pop("sim", None)
 
 
 def _solve_all(job, chunks, todo, comm, k):
