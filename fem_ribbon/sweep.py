@@ -220,7 +220,6 @@ _LAST = {}  # this process's last Simulation: its compiled forms serve the next 
 # the communicator this process solves its cases on, and what its leader (rank 0 of it) names
 # a case by: the leader's pid (its temporary directory) and COMM_WORLD rank (the record's rank)
 _GROUP = {"comm": MPI.COMM_SELF, "pid": os.getpid(), "rank": MPI.COMM_WORLD.rank}
-_SPLITS = {}  # (communicator handle, K) -> (group, leaders): split once, kept for reuse
 # how long [s] a rank whose case raised waits for the rest of its group to come out of the case
 # (_agree): they come out at once when the error was collective (a scene error, a diverged
 # solve), never when it was this rank's alone
@@ -238,16 +237,25 @@ def check_ranks_per_case(k, size):
 def _split(comm, k):
     """(group, leaders): `comm` cut into groups of k consecutive ranks, and the communicator of
     the groups' rank 0 (MPI.COMM_NULL on the other ranks).  k = 1: COMM_SELF and `comm`.
-    Collective.  The split of a (comm, k) is kept: the next sweep's cases then reuse the last
-    one's formulation (simulation._reusable wants the same communicator object)."""
+    Collective; _release frees them."""
     if k == 1:
         return MPI.COMM_SELF, comm
-    key = (comm.py2f(), k)
-    if key not in _SPLITS:
-        group = comm.Split(comm.rank // k, comm.rank)
-        leaders = comm.Split(0 if group.rank == 0 else MPI.UNDEFINED, comm.rank)
-        _SPLITS[key] = (group, leaders)
-    return _SPLITS[key]
+    group = comm.Split(comm.rank // k, comm.rank)
+    leaders = comm.Split(0 if group.rank == 0 else MPI.UNDEFINED, comm.rank)
+    return group, leaders
+
+
+def _release(group, leaders):
+    """Free what _split made, once the sweep is over, with the last case's objects
+    if they live on `group` (a later run on another communicator cannot reuse them)."""
+    if group == MPI.COMM_SELF:
+        return
+    sim = _LAST.get("sim")
+    if sim is not None and sim.formulation.comm is group:
+        del _LAST["sim"]
+    group.Free()
+    if leaders != MPI.COMM_NULL:
+        leaders.Free()
 
 
 def _join(group):
@@ -450,10 +458,9 @@ def _warm_up(job, case):
         _LAST.pop("sim", None)
 
 
-def _solve_all(job, chunks, todo, comm, k):
-    """Every chunk solved once over `comm` in groups of k ranks; the records on comm's rank 0
-    (None elsewhere).  Collective."""
-    group, leaders = _split(comm, k)
+def _solve_all(job, chunks, todo, comm, k, group, leaders):
+    """Every chunk solved once over `comm` in groups of k ranks (`group`, `leaders`: _split);
+    the records on comm's rank 0 (None elsewhere).  Collective."""
     first = comm.rank < k  # rank 0's group
     if todo and first:  # compiles, if the cache is cold; then the others load it
         _warm_up(job, todo[0])
@@ -535,11 +542,13 @@ def run_sweep(scene_path, params, out, overrides=(), petsc_options=None, chunk=D
              f"{len(cases) - len(todo)} already done, in chunks of {chunk} on {comm.size} MPI "
              f"rank(s){per_case}")
     t0 = time.perf_counter()
-    _join(_split(comm, ranks_per_case)[0])
+    group, leaders = _split(comm, ranks_per_case)
+    _join(group)
     try:
-        records = _solve_all(job, chunks, todo, comm, ranks_per_case)
+        records = _solve_all(job, chunks, todo, comm, ranks_per_case, group, leaders)
     finally:  # a later solve_chunk outside a sweep solves alone
         _join(MPI.COMM_SELF)
+        _release(group, leaders)
     rows = None
     if comm.rank == 0:
         rows = collect(out, axes, cases)
