@@ -114,6 +114,24 @@ def point_row(p, scale):
             "lowest_eigenvalues": p.eigenvalues[:4], "kind": p.kind, **p.observables}
 
 
+def branch_record(cont, head, scale, lines, t0):
+    """The run's record: head, every point, the specials, the branches' ends, the failed steps
+    logged and the wall time since t0 (d in L through scale)."""
+    points = [point_row(p, scale) for b in cont.branches for p in b.points]
+    specials = [{"kind": sp.kind, "branch": sp.branch, "d_over_L": sp.t * scale,
+                 "error": sp.t_error * scale, "negative_before": sp.negative_before,
+                 "negative_after": sp.negative_after, "between": list(sp.between),
+                 "located": sp.state is not None,
+                 "lowest_eigenvalues": (sp.point.eigenvalues[:3] if sp.point else None),
+                 "end_force_y": (sp.point.observables.get("end_force_y") if sp.point else None)}
+                for sp in cont.specials]
+    return {**head, "points": points, "specials": specials,
+            "branches": [{"number": b.number, "points": len(b.points),
+                          "stop_reason": b.stop_reason} for b in cont.branches],
+            "failed_steps": [m for m in lines if "failed" in m][:20],
+            "wall_time_s": time.perf_counter() - t0}
+
+
 def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_points=40,
         after=4, branch_points=40, sign=1.0, stop_at_mirror=True, symmetric_points=0):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
@@ -162,19 +180,7 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
                 cont.s.max_points = symmetric_points
                 cont.s.t_min = -0.02  # the S family down to d = 0
                 symmetric_family(cont, pitchfork, symmetric_points)
-    points = [point_row(p, scale) for b in cont.branches for p in b.points]
-    specials = [{"kind": sp.kind, "branch": sp.branch, "d_over_L": sp.t * scale,
-                 "error": sp.t_error * scale, "negative_before": sp.negative_before,
-                 "negative_after": sp.negative_after, "between": list(sp.between),
-                 "located": sp.state is not None,
-                 "lowest_eigenvalues": (sp.point.eigenvalues[:3] if sp.point else None),
-                 "end_force_y": (sp.point.observables.get("end_force_y") if sp.point else None)}
-                for sp in cont.specials]
-    return {**head, "points": points, "specials": specials,
-            "branches": [{"number": b.number, "points": len(b.points),
-                          "stop_reason": b.stop_reason} for b in cont.branches],
-            "failed_steps": [m for m in lines if "failed" in m][:20],
-            "wall_time_s": time.perf_counter() - t0}
+    return branch_record(cont, head, scale, lines, t0)
 
 
 def main():

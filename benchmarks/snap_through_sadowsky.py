@@ -21,7 +21,7 @@ import numpy as np
 
 from common import run_or_stop, second_stage
 from fem_ribbon import logs
-from snap_through_bounded import DELTA, continuation_class, point_row
+from snap_through_bounded import DELTA, branch_record, continuation_class
 
 SAMPLES = 961  # stations along the strip for the extrema of the strains and of the generatrix
 
@@ -140,19 +140,7 @@ def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, a
         if bifs and branch_points:
             cont.s.max_points = branch_points
             cont.switch(bifs[0], sign)
-    points = [point_row(p, scale) for b in cont.branches for p in b.points]
-    specials = [{"kind": sp.kind, "branch": sp.branch, "d_over_L": sp.t * scale,
-                 "error": sp.t_error * scale, "negative_before": sp.negative_before,
-                 "negative_after": sp.negative_after, "between": list(sp.between),
-                 "located": sp.state is not None,
-                 "lowest_eigenvalues": (sp.point.eigenvalues[:3] if sp.point else None),
-                 "end_force_y": (sp.point.observables.get("end_force_y") if sp.point else None)}
-                for sp in cont.specials]
-    return {**head, "points": points, "specials": specials,
-            "branches": [{"number": b.number, "points": len(b.points),
-                          "stop_reason": b.stop_reason} for b in cont.branches],
-            "failed_steps": [m for m in lines if "failed" in m][:20],
-            "wall_time_s": time.perf_counter() - t0}
+    return branch_record(cont, head, scale, lines, t0)
 
 
 def main():

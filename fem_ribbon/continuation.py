@@ -584,25 +584,30 @@ class Continuation:
         self.branches.append(branch)
         phi = special.mode.copy()
         phi.scale(sign / math.sqrt(self._dot(phi, phi)))
+        return self._step_off(branch, special, phi, 0.0, "the bifurcation along its mode")
+
+    def _step_off(self, branch, special, v, v_t, what):
+        """Follow `branch` from the special point's state after a first step along (v, v_t),
+        cut until it converges; the new branch's tangent points away from the special point."""
         u0, ds = special.state, self.s.ds
-        for _ in range(20):  # the first step off the old branch, cut until it converges
-            ok, its, res, why = self.correct(u0, special.t, phi, 0.0, ds)
+        for _ in range(20):
+            ok, its, res, why = self.correct(u0, special.t, v, v_t, ds)
             if ok:
                 break
             ds *= 0.5
         if not ok:
-            branch.stop_reason = f"could not leave the bifurcation along its mode: {why}"
+            branch.stop_reason = f"could not leave {what}: {why}"
             branch.failure = {"reason": why, "iterations": its, "residual": float(res),
                               "t": special.t, "point": None, "ds": ds}
             log.info(f"  branch {branch.number}: {branch.stop_reason}")
             return branch
-        # the tangent of the new branch is oriented away from the bifurcation point
         offset = self.p.state()
         offset.axpy(-1.0, u0)
         dt = self.p.t - special.t
         norm = math.sqrt(self._dot(offset, offset) + dt**2)
         offset.scale(1.0 / norm)
         self.follow(branch, offset, dt / norm, start_kind="switch", iterations=its)
+        offset.destroy()
         return branch
 
     def symmetric_tangent(self, special):
@@ -702,7 +707,6 @@ class Continuation:
             zero.destroy()
             return branch
         self.branches.append(branch)
-        u0 = special.state
         try:
             v, v_t = self.symmetric_tangent(special)
         except LinearSolveError as err:
@@ -710,26 +714,9 @@ class Continuation:
             log.info(f"  branch {branch.number}: {branch.stop_reason}")
             return branch
         v.scale(float(direction))
-        ds = self.s.ds
-        for _ in range(20):  # the first step, cut until it converges
-            ok, its, res, why = self.correct(u0, special.t, v, direction * v_t, ds)
-            if ok:
-                break
-            ds *= 0.5
+        self._step_off(branch, special, v, direction * v_t,
+                       f"the {special.kind} along the symmetric branch")
         v.destroy()
-        if not ok:
-            branch.stop_reason = f"could not leave the {special.kind} along the symmetric branch: {why}"
-            branch.failure = {"reason": why, "iterations": its, "residual": float(res),
-                              "t": special.t, "point": None, "ds": ds}
-            log.info(f"  branch {branch.number}: {branch.stop_reason}")
-            return branch
-        offset = self.p.state()
-        offset.axpy(-1.0, u0)
-        dt = self.p.t - special.t
-        norm = math.sqrt(self._dot(offset, offset) + dt**2)
-        offset.scale(1.0 / norm)
-        self.follow(branch, offset, dt / norm, start_kind="switch", iterations=its)
-        offset.destroy()
         return branch
 
     # -- the whole run ----------------------------------------------------------------------

@@ -212,22 +212,21 @@ def test_rectangular_wunderlich_ribbon_records_the_slope_fallback():
 
 
 def test_steel_shim_arch_falls_back_to_the_bounded_slope(tmp_path):
-    """The steel shim arch as the user wrote it: the direct slope stops at the striction line
-    (t = 0.504), the run solves it again with 'bounded' from the start, reaches t = 1 stable, and
+    """The steel shim arch as the user wrote it, run as its hard case (converged, stable, the
+    state confirmed by the recorded solve_bvp energy): the direct slope stops at the striction
+    line (t = 0.504), the run solves it again with 'bounded' from the start, reaches t = 1, and
     its summary says so: the scene it solved has mesh.eta_slope = 'bounded' with the stop in
-    resolved_defaults, and it reads back as the user's scene (the fallback pending).  (The
-    hard case checks the state against solve_bvp.)"""
-    scene = scene_from_dict(_case("steel_shim_arch_mm", output={"xdmf": False,
-                                                                "picture": False}))
-    sim = run(scene, tmp_path)
-    s = sim.summary
-    assert s["converged"] and abs(s["observables"][-1]["t"] - 1.0) < 1e-9
+    resolved_defaults, and it reads back as the user's scene (the fallback pending)."""
+    from test_hard_cases import check_outcome, run_case
+    res = run_case(HARD / "first_scene_steel_shim_arch_mm.toml", tmp_path)
+    check_outcome(res)
+    s = res["summary"]
+    assert abs(s["observables"][-1]["t"] - 1.0) < 1e-9
     assert s["stability"]["negative"] == 0
     assert s["scene"]["mesh"]["eta_slope"] == "bounded"
     reason = s["scene"]["resolved_defaults"]["reason"]
     assert "with 'direct' the striction line stopped the path after t = 0.50" in reason, reason
-    assert scene_from_dict(s["scene"]) == scene_from_dict(_case("steel_shim_arch_mm", output={
-        "xdmf": False, "picture": False}))
+    assert scene_from_dict(s["scene"]) == scene_from_dict(_case("steel_shim_arch_mm"))
 
 
 def test_polycarbonate_two_turns_is_pure_twist():

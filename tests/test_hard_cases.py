@@ -37,7 +37,11 @@ from fem_ribbon.simulation import run
 from fem_ribbon.solver import SolveFailure
 
 CASE_DIR = Path(__file__).resolve().parent / "hard_cases"
-CASES = sorted(CASE_DIR.glob("*.toml"))
+ALL_CASES = sorted(CASE_DIR.glob("*.toml"))
+# run by tests/test_first_scenes.py through this harness, with its own checks added (the shim's
+# run is the suite's longest): not run twice
+RUN_ELSEWHERE = {"first_scene_steel_shim_arch_mm"}
+CASES = [p for p in ALL_CASES if p.stem not in RUN_ELSEWHERE]
 
 
 # -- the harness --------------------------------------------------------------------------------
@@ -519,7 +523,7 @@ def test_scene_solver_options_do_not_leak_into_later_runs():
 
 def test_every_case_names_a_known_check():
     assert CASES, f"no hard cases in {CASE_DIR}"
-    for path in CASES:
+    for path in ALL_CASES:
         _, expect = load_case(path)
         if expect.get("converges"):
             assert expect["check"] in CHECKS, (path.name, expect["check"])
