@@ -627,7 +627,7 @@ _LOG_DECADES = 5
 
 
 def _surface_density(fm, sampler, fields, S, eta, V_minus, V_plus):
-    """Energy per unit area [J/m²] on the picture's (n, n_across) grid, from V- to V+ [m].
+    """Energy per unit area on the picture's (n, n_across) grid, from V- to V+ (scene units).
 
     A naturally flat ribbon spreads e(S) over the width (energy.across_width_weight), so the
     colours integrate to the energy whatever the sampling; with natural curvature the density
@@ -678,7 +678,8 @@ def render_state(fm, sampler, fields, path, title, n=None, wait=True):
     S = np.linspace(0.0, L, n)
     v = sampler.at(S, names=("x", "q", "eta"))  # the degree-k state, not its P1 copy
     v.update(fields.sample(S, ["energy_density"]))
-    options = {"scalars_name": "energy density e [J/m]", "title": title}
+    # the scene's own units (any consistent set: fem_ribbon.units), so no unit names
+    options = {"scalars_name": "energy density e [energy/length]", "title": title}
     scalars = v["energy_density"]
     if fm.is_ribbon:
         W = float(fm.c["ribbon.width"].value)
@@ -691,13 +692,13 @@ def render_state(fm, sampler, fields, path, title, n=None, wait=True):
             Vm, Vp = (L * V for V in edge_functions(eta, W, fm.current_kappa_g()))
         if fm.has_eta:
             options.update(n_across=_PICTURE_ACROSS,
-                           scalars_name="surface energy density [J/m^2]")
+                           scalars_name="surface energy density [energy/area]")
             scalars = _surface_density(fm, sampler, fields, S, eta, Vm + 0 * eta, Vp + 0 * eta)
             lo, hi = float(np.min(scalars)), float(np.max(scalars))
             if lo >= 0.0 and hi > _LOG_COLOURS * lo:  # a linear scale would show only the peak
                 floor = hi * 10.0 ** -_LOG_DECADES
                 scalars = np.log10(np.maximum(scalars, floor))
-                options["scalars_name"] = ("log10 of the surface energy density [J/m^2]"
+                options["scalars_name"] = ("log10 of the surface energy density [energy/area]"
                                            + (f" (from {floor:.1e})" if lo < floor else ""))
     else:
         eta, Vm, Vp = np.zeros(n), -0.01 * L, 0.01 * L

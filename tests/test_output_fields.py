@@ -69,3 +69,18 @@ def test_update_follows_the_state(fields):
     finally:
         fm.u.x.array[:] = saved
         fields.update()
+
+
+def test_picture_labels_name_no_unit_system(monkeypatch, tmp_path):
+    """A scene in mm and N mm gets a picture whose colour bar says energy per area, not J/m^2:
+    fem_ribbon takes any consistent units and does not know their names."""
+    import fem_ribbon.results.render_process as rp
+    from fem_ribbon.simulation import run
+    seen = []
+    monkeypatch.setattr(rp, "render_ribbon_in_subprocess",
+                        lambda path, options, **kw: seen.append(options) or path)
+    scene = load_scene(ROOT / "demos" / "twisted_strip" / "twisted_strip.toml",
+                       ["mesh.elements=8", "output.picture=true", "output.xdmf=false"])
+    run(scene, tmp_path)
+    assert seen and all("J/" not in o["scalars_name"] for o in seen), seen
+    assert any("energy/area" in o["scalars_name"] for o in seen), seen
