@@ -53,11 +53,7 @@ class Sampler:
         """One unknown field of the current state, in a Function built once per field: under
         MPI each new Function sets up its ghost exchange, a collective, and `at` runs at every
         load step."""
-        f = self._copies.get(name)
-        if f is None:
-            f = self._copies[name] = self.field(name)
-        else:
-            f.x.array[:] = self.fm.u.x.array[self.fm.space.collapse(name)[1]]
+        f = self._copies[name] = self.fm.space.get(self.fm.u, name, out=self._copies.get(name))
         return f
 
     def at(self, S, names=("x", "q", "R", "omega", "M", "eta", "lam")):

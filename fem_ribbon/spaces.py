@@ -53,10 +53,11 @@ class MixedSpace:
         out = [self.collapse(n)[1] for n in names if n in self.index]
         return np.sort(np.concatenate(out)) if out else np.zeros(0, dtype=np.int32)
 
-    def get(self, u, name):
-        """A standalone copy of one field of the function u."""
+    def get(self, u, name, out=None):
+        """A standalone copy of one field of the function u (into `out`, a Function on its
+        collapsed space, when given)."""
         V, dofs = self.collapse(name)
-        f = fem.Function(V)
+        f = fem.Function(V) if out is None else out
         f.x.array[:] = u.x.array[dofs]
         return f
 
