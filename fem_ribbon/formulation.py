@@ -74,19 +74,45 @@ def end_graded_vertices(n, L, p):
 
 
 def graded_vertices(n, L, centre, p):
-    """n + 1 vertices on [0, L] crowded towards S = centre by the power p (p = 1: uniform).
+    """n + 1 vertices on [0, L] crowded towards S = centre, or towards each S of a strictly
+    increasing sequence `centre`, by the power p (p = 1: uniform).
 
-    Each side of the centre maps xi in [0, 1] to distance (1 − (1 − xi)^p) from its end, so
-    elements shrink like (1/n)^p at the centre: local refinement for a singular point.
+    The centres cut [0, L] into pieces, which get elements in proportion to their lengths (at
+    least one each).  An end piece maps xi in [0, 1] to distance (1 − (1 − xi)^p) from its end,
+    a piece between two centres is graded towards both as end_graded_vertices grades [0, L], so
+    elements shrink like (1/n)^p at each centre: local refinement for singular points.
     """
     if centre is None or p == 1.0:
         return None
-    n_left = max(1, min(n - 1, int(round(n * centre / L))))
-    xi_l = np.linspace(0.0, 1.0, n_left + 1)
-    xi_r = np.linspace(0.0, 1.0, n - n_left + 1)
-    left = centre * (1.0 - (1.0 - xi_l) ** p)
-    right = centre + (L - centre) * xi_r ** p
-    return np.concatenate([left, right[1:]])
+    centres = [float(c) for c in np.atleast_1d(centre)]
+    cuts = _piece_cuts(n, L, centres)
+    xi_l = np.linspace(0.0, 1.0, cuts[0] + 1)
+    xi_r = np.linspace(0.0, 1.0, n - cuts[-1] + 1)
+    left = centres[0] * (1.0 - (1.0 - xi_l) ** p)
+    right = centres[-1] + (L - centres[-1]) * xi_r ** p
+    inner = [_between(a, b, m, p) for a, b, m in zip(centres[:-1], centres[1:], np.diff(cuts))]
+    return np.concatenate([left, *inner, right[1:]])
+
+
+def _between(a, b, m, p):
+    """The m vertices after a, up to b itself, of m elements on [a, b] graded towards both."""
+    v = a + end_graded_vertices(m, b - a, p)[1:]
+    v[-1] = b  # the centre itself, not a + (b − a)
+    return v
+
+
+def _piece_cuts(n, L, centres):
+    """The element index of each centre: round(n S / L), shifted so every piece between 0, the
+    centres and L keeps at least one element (needs n > len(centres))."""
+    k = len(centres)
+    if n <= k:
+        raise ValueError(f"{n} elements cannot grade towards {k} centres: need more than {k}")
+    cuts = [int(round(n * c / L)) for c in centres]
+    for j in range(k):  # at least one element before each centre ...
+        cuts[j] = max(cuts[j], (cuts[j - 1] if j else 0) + 1)
+    for j in reversed(range(k)):  # ... and after it
+        cuts[j] = min(cuts[j], (cuts[j + 1] if j + 1 < k else n) - 1)
+    return cuts
 
 
 def _sum_forms(forms):

@@ -539,6 +539,11 @@ def _check_mesh(s):
     if m.end_grading != 1.0 and m.refine_at is not None and m.grading != 1.0:
         fail("mesh.end_grading", "grades towards the ends: not with a grading towards "
                                  "mesh.refine_at (set one of mesh.grading, mesh.end_grading to 1)")
+    centres = 1 if isinstance(m.refine_at, float) else len(m.refine_at or ())
+    if m.grading != 1.0 and m.elements <= centres:
+        fail("mesh.refine_at", f"grades towards {centres} points: needs mesh.elements > "
+                               f"{centres} (one element at least between two of 0, the points "
+                               f"and ribbon.length), got mesh.elements = {m.elements}")
     _check_sequence(s)
     return s
 

@@ -169,12 +169,15 @@ class Mesh:
         "integrated exactly), charging frame rotation inside an element that the DG strains do "
         "not see (needed by energy descents)", low=0.0,
         shown_default=f"0; 10 from the `mobius` start of {BAND}")
-    refine_at: float = param(None, "S where the mesh is graded (e.g. a Möbius flat point)", "m",
-                             kind="number", optional=True, low=0.0, high="ribbon.length",
-                             low_open=True, high_open=True,
-                             shown_default=f"none; ribbon.length / 2 from the `mobius` start of "
-                                           f"{BAND}")
-    grading: float = param(1.0, "power of the grading towards refine_at (1: uniform)",
+    refine_at: object = param(None, "S where the mesh is graded (e.g. a Möbius flat point), or "
+                              "a list of such S, graded towards each (e.g. the inflection "
+                              "points of an arch)", "m",
+                              kind="points", optional=True, low=0.0, high="ribbon.length",
+                              low_open=True, high_open=True,
+                              shown_default=f"none; ribbon.length / 2 from the `mobius` start of "
+                                            f"{BAND}")
+    grading: float = param(1.0, "power of the grading towards refine_at (1: uniform): the "
+                           "elements shrink like (1/N)^grading there",
                            low=1.0, high=4.0,
                            shown_default=f"1; 2 from the `mobius` start of {BAND}")
     end_grading: float = param(1.0, "power of a grading towards both ends (1: uniform), e.g. "

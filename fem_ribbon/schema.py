@@ -41,7 +41,8 @@ def fail(key, msg):
 @dataclasses.dataclass(frozen=True)
 class Spec:
     """What a scene parameter may hold: its kind, default, range or choices, unit and doc."""
-    kind: str         # number, integer, bool, choice, vector, list, table, identifier, profile
+    kind: str         # number, integer, bool, choice, vector, list, table, identifier, profile,
+                      # points (a number, or a strictly increasing list of them, in the range)
     default: object
     doc: str
     unit: str = "-"
@@ -160,6 +161,23 @@ def _check_number(key, spec, value, bound_of):
     return scale(key, v, spec.scale) if spec.scale else v
 
 
+def _check_points(key, spec, value, bound_of):
+    """A number in the range (kept a float), or a non-empty, strictly increasing list of them
+    (a tuple of floats)."""
+    if not isinstance(value, (list, tuple)):
+        return _check_number(key, spec, value, bound_of)
+    if not value:
+        fail(key, "must be a number or a non-empty list of numbers, got []")
+    lo, hi, text = _bounds(key, spec, bound_of)
+    v = tuple(number(f"{key}[{j}]", c, lo, hi, spec.low_open, spec.high_open, bound=text)
+              for j, c in enumerate(value))
+    for j in range(1, len(v)):
+        if v[j] <= v[j - 1]:
+            fail(key, f"must be strictly increasing, got {key}[{j - 1}] = {v[j - 1]!r} >= "
+                      f"{key}[{j}] = {v[j]!r}")
+    return v
+
+
 def _check_integer(key, spec, value, bound_of):
     v = number(key, value, spec.low, spec.high)
     if v != int(v):
@@ -258,7 +276,8 @@ def ramp_value(key, value, n):
 
 CHECKS = {"number": _check_number, "integer": _check_integer, "bool": _check_bool,
           "choice": _check_choice, "vector": _check_vector, "list": _check_list,
-          "table": _check_table, "identifier": _check_identifier, "profile": _check_profile}
+          "table": _check_table, "identifier": _check_identifier, "profile": _check_profile,
+          "points": _check_points}
 
 
 def check(key, spec, value, bound_of=None):
@@ -328,6 +347,8 @@ def _range(spec):
     elif spec.kind in ("number", "integer"):
         text = "any" if (spec.low, spec.high) == (-math.inf, math.inf) else _interval(spec)
         text = text if spec.kind == "number" else f"whole, {text}"
+    elif spec.kind == "points":
+        text = f"{_interval(spec)}, or a strictly increasing list of such"
     elif spec.kind == "vector":
         text = f"unit {spec.n}-vector" if spec.unit_vector else f"{spec.n} numbers"
         if (spec.low, spec.high) != (-math.inf, math.inf):
