@@ -8,7 +8,13 @@ far end along e_y by d, pseudo-arclength in d), its Capped continuation and poin
 point adds what tells the two formulations apart along the branch:
 - min |omega1| L and |omega3| L where it is reached, max |eta| (the slope; |tan theta|
   for the angle), min |cos theta| and the largest |theta| (angle only), max |mu| L;
-- z_mid, the midspan height (its sign tells the arch from its mirror image).
+- z_mid, the midspan height (its sign tells the arch from its mirror image);
+- the sign changes of omega1 (`crossings`): inside an element (the angle's smeared jump) or at
+  a node (the slope's DG jump), with the element size there.
+`--refine-at 0.24,0.76 --grading 2` grades the mesh towards those S (mesh.refine_at, both
+stages); `--energies-at 0.05,0.1` first solves the main branch at those d by natural steps
+(Newton, steps <= 0.01 L) and records E, R_y and the crossings there, then the continuation
+starts again from d = 0.
     PYTHONPATH=$PWD:$PWD/benchmarks /work/main/.venv/bin/python benchmarks/snap_through_sadowsky.py \
         --variable angle --elements 48 [--out benchmarks/results/snap_sadowsky_runs/angle_N48.json]
 """
@@ -26,12 +32,14 @@ from snap_through_bounded import DELTA, branch_record, continuation_class
 SAMPLES = 961  # stations along the strip for the extrema of the strains and of the generatrix
 
 
-def scenes(variable, elements, penalty, model="sadowsky"):
+def scenes(variable, elements, penalty, model="sadowsky", refine_at=None, grading=1.0):
     """Stage 1 and stage 2 scenes of Sadowsky's model (or the corrected one, which has no
-    generatrix variable), and d_max (t = 1)."""
+    generatrix variable), and d_max (t = 1); graded towards refine_at (in L) if given."""
     import tempfile
     from snap_through import SCENES, stages
     overrides = {"mesh.elements": elements, "mesh.strain_penalty": penalty}
+    if refine_at is not None and grading != 1.0:
+        overrides.update({"mesh.refine_at": list(refine_at), "mesh.grading": grading})
     path = SCENES / "snap_through_sadowsky.toml"
     if model == "sadowsky":
         overrides["mesh.eta_variable"] = variable
@@ -76,13 +84,44 @@ def generatrix(sampler, fm, S, profiles=False):
     return out
 
 
+def vertices(fm):
+    """The mesh's vertices in L (graded or uniform), as the formulation built them."""
+    from fem_ribbon.formulation import _vertices
+    m, n = fm.scene.mesh, fm.scene.mesh.elements
+    v = _vertices(m, fm.length)
+    return (np.linspace(0.0, fm.length, n + 1) if v is None else np.asarray(v)) / fm.length
+
+
+def crossings(sampler, fm):
+    """Every sign change of omega1: inside an element (S where its DG1 line crosses 0, omega3
+    interpolated there), or at a node (the left and right limits differ in sign: a DG jump);
+    with the size h of the element holding it (of the smaller neighbour at a node), in L."""
+    L = fm.scales.length
+    v = vertices(fm)
+    eps = 1e-9 * (v[1:] - v[:-1]).min()
+    a, b = sampler.at((v[:-1] + eps) * L, names=("x", "q", "omega")), \
+        sampler.at((v[1:] - eps) * L, names=("x", "q", "omega"))
+    w1a, w1b, w3a, w3b = (u * L for u in (a["omega"][:, 0], b["omega"][:, 0],
+                                          a["omega"][:, 2], b["omega"][:, 2]))
+    h = np.diff(v)
+    out = []
+    for i in np.flatnonzero(w1a * w1b < 0.0):  # inside element i (exact for DG1 strains)
+        f = w1a[i] / (w1a[i] - w1b[i])
+        out.append({"S": float(v[i] + f * h[i]), "inside": True, "h": float(h[i]),
+                    "omega3_L": float(w3a[i] + f * (w3b[i] - w3a[i]))})
+    for i in np.flatnonzero(w1b[:-1] * w1a[1:] < 0.0):  # at node i + 1
+        out.append({"S": float(v[i + 1]), "inside": False, "h": float(min(h[i], h[i + 1])),
+                    "omega3_L": [float(w3b[i]), float(w3a[i + 1])]})
+    return sorted(out, key=lambda c: c["S"])
+
+
 def jumps(sampler, fm):
     """The sign changes of omega1 at element boundaries (where the DG strains jump): position,
     omega1 L and omega3 L either side, and the jump of H = e − M1 omega1 − M3 omega3 over the
     mean of e, the energy-momentum (Weierstrass–Erdmann) condition a jump free to move meets:
     [H] = 0 there, and [H] ≠ 0 is the force with which the mesh holds the jump in place."""
     L = fm.scales.length
-    nodes = np.linspace(0.0, 1.0, fm.scene.mesh.elements + 1)[1:-1] * sampler.length
+    nodes = vertices(fm)[1:-1] * L
     eps = 1e-9 * sampler.length
     side = [sampler.at(nodes + s, names=("x", "q", "omega", "M")) for s in (-eps, eps)]
     DW = fm.user_scene.ribbon.bending_modulus * fm.user_scene.ribbon.width
@@ -105,14 +144,45 @@ def jumps(sampler, fm):
     return out
 
 
+def fixed_d(problem, solver, sampler, observe, scale, targets, step=0.01):
+    """The main branch at each d of `targets` (increasing, in L) by natural steps from d = 0
+    (Newton from the previous state, steps <= step): E [J], E/(D W), R_y and observe() there;
+    the state at d = 0 is restored after.  Stops at the first step where Newton fails."""
+    fm = problem.fm
+    DW = fm.user_scene.ribbon.bending_modulus * fm.user_scene.ribbon.width
+    saved, rows, d = problem.u.copy(), [], 0.0
+    for target in targets:
+        n = max(1, int(np.ceil((target - d) / step - 1e-9)))
+        failure = None
+        for dd in np.linspace(d, target, n + 1)[1:]:
+            problem.set_parameter(dd / scale)
+            ok, its, res, reason = solver.solve()
+            if not ok:
+                failure = {"d_over_L": float(dd), "failure": f"Newton: {reason}, |F| = {res:.2e}"}
+                break
+        if failure:
+            rows.append(failure)
+            break
+        d = target
+        energy = sampler.energy()
+        rows.append({"d_over_L": float(target), "energy_J": energy, "E_over_DW": energy / DW,
+                     **observe()})
+    problem.set_state(saved)
+    problem.set_parameter(0.0)
+    assert solver.solve()[0], "the start at d = 0 did not converge again"
+    return rows
+
+
 def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, after=4,
-        branch_points=40, sign=1.0, stop_at_mirror=True, model="sadowsky", profiles=False):
+        branch_points=40, sign=1.0, stop_at_mirror=True, model="sadowsky", profiles=False,
+        refine_at=None, grading=1.0, energies_at=()):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
     from fem_ribbon.continuation import ContinuationSettings
     from fem_ribbon.observables import observe as observe_scene
-    short, second, scale = scenes(variable, elements, penalty, model)
+    short, second, scale = scenes(variable, elements, penalty, model, refine_at, grading)
     head = {"case": model, "variable": variable if model == "sadowsky" else None, "elements": elements,
-            "strain_penalty": penalty, "delta_over_L": DELTA, "d_max": scale}
+            "strain_penalty": penalty, "delta_over_L": DELTA, "d_max": scale,
+            "refine_at": None if refine_at is None else list(refine_at), "grading": grading}
     t0 = time.perf_counter()
     arch, err1 = run_or_stop(short)
     if err1:
@@ -128,8 +198,10 @@ def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, a
         out.update(generatrix(sampler, fm, S, profiles))
         if model == "sadowsky":
             out["jumps"] = jumps(sampler, fm)
+        out["crossings"] = crossings(sampler, fm)
         return out
 
+    fixed = fixed_d(problem, solver, sampler, observe, scale, energies_at) if energies_at else []
     settings = ContinuationSettings(ds=ds, ds_min=1e-5, ds_max=ds_max, max_points=main_points,
                                     t_min=-1.05, t_max=1.0)
     cont = continuation_class(after, stop_at_mirror)(problem, settings, energy=sampler.energy,
@@ -140,7 +212,7 @@ def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, a
         if bifs and branch_points:
             cont.s.max_points = branch_points
             cont.switch(bifs[0], sign)
-    return branch_record(cont, head, scale, lines, t0)
+    return {**branch_record(cont, head, scale, lines, t0), "fixed_d": fixed}
 
 
 def main():
@@ -158,11 +230,19 @@ def main():
     ap.add_argument("--sign", type=float, default=1.0)
     ap.add_argument("--whole-loop", action="store_true")
     ap.add_argument("--profiles", action="store_true", help="record omega1, omega3, eta along S")
+    ap.add_argument("--refine-at", default="", help="mesh.refine_at in L, e.g. 0.24,0.76")
+    ap.add_argument("--grading", type=float, default=1.0, help="mesh.grading")
+    ap.add_argument("--energies-at", default="", help="d/L of fixed-d solves, e.g. 0.05,0.1")
     ap.add_argument("--out", default="")
     args = ap.parse_args()
+    floats = lambda text: tuple(float(v) for v in text.split(",") if v.strip())
     rec = run(args.variable, args.elements, args.penalty, args.ds, args.ds_max,
               args.main_points, args.after, args.branch_points, args.sign, not args.whole_loop,
-              args.model, args.profiles)
+              args.model, args.profiles, floats(args.refine_at) or None, args.grading,
+              floats(args.energies_at))
+    for row in rec.get("fixed_d", []):
+        print(f"d/L = {row['d_over_L']:g}: E/(D W) = {row.get('E_over_DW')}",
+              row.get("failure", ""), [round(c["S"], 5) for c in row.get("crossings", [])])
     for sp in rec.get("specials", []):
         print(f"branch {sp['branch']}: {sp['kind']} at d/L = {sp['d_over_L']:.6g} "
               f"(± {sp['error']:.1e}) {sp['negative_before']} -> {sp['negative_after']}")
