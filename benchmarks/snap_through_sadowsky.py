@@ -32,14 +32,16 @@ from snap_through_bounded import DELTA, branch_record, continuation_class
 SAMPLES = 961  # stations along the strip for the extrema of the strains and of the generatrix
 
 
-def scenes(variable, elements, penalty, model="sadowsky", refine_at=None, grading=1.0):
+def scenes(variable, elements, penalty, model="sadowsky", refine_at=None, grading=1.0,
+           stage1_elements=48):
     """Stage 1 and stage 2 scenes of Sadowsky's model (or the corrected one, which has no
-    generatrix variable), and d_max (t = 1); graded towards refine_at (in L) if given."""
+    generatrix variable), and d_max (t = 1).  Graded towards refine_at (in L) if given: then
+    stage 1 runs on a uniform mesh of stage1_elements (the flat strip's symmetry break fails
+    on graded meshes: no shift below its eigenvalues), whose planar arch stage 2 interpolates
+    and solves again on the graded mesh."""
     import tempfile
     from snap_through import SCENES, stages
     overrides = {"mesh.elements": elements, "mesh.strain_penalty": penalty}
-    if refine_at is not None and grading != 1.0:
-        overrides.update({"mesh.refine_at": list(refine_at), "mesh.grading": grading})
     path = SCENES / "snap_through_sadowsky.toml"
     if model == "sadowsky":
         overrides["mesh.eta_variable"] = variable
@@ -49,6 +51,10 @@ def scenes(variable, elements, penalty, model="sadowsky", refine_at=None, gradin
         path.write_text(text)
     d_max = round(0.95 * np.sqrt(1.0 - (1.0 - DELTA) ** 2), 3)  # short of the chord limit
     short, second = stages(path, overrides, DELTA, d_max, 10)
+    if refine_at is not None and grading != 1.0:
+        graded = {**overrides, "mesh.refine_at": list(refine_at), "mesh.grading": grading}
+        short = stages(path, {**overrides, "mesh.elements": stage1_elements}, DELTA, d_max, 10)[0]
+        second = stages(path, graded, DELTA, d_max, 10)[1]
     return short, second, d_max
 
 
@@ -175,14 +181,16 @@ def fixed_d(problem, solver, sampler, observe, scale, targets, step=0.01):
 
 def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, after=4,
         branch_points=40, sign=1.0, stop_at_mirror=True, model="sadowsky", profiles=False,
-        refine_at=None, grading=1.0, energies_at=()):
+        refine_at=None, grading=1.0, energies_at=(), stage1_elements=48):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
     from fem_ribbon.continuation import ContinuationSettings
     from fem_ribbon.observables import observe as observe_scene
-    short, second, scale = scenes(variable, elements, penalty, model, refine_at, grading)
+    short, second, scale = scenes(variable, elements, penalty, model, refine_at, grading,
+                                  stage1_elements)
     head = {"case": model, "variable": variable if model == "sadowsky" else None, "elements": elements,
             "strain_penalty": penalty, "delta_over_L": DELTA, "d_max": scale,
-            "refine_at": None if refine_at is None else list(refine_at), "grading": grading}
+            "refine_at": None if refine_at is None else list(refine_at), "grading": grading,
+            "stage1_elements": short.mesh.elements}
     t0 = time.perf_counter()
     arch, err1 = run_or_stop(short)
     if err1:
@@ -232,6 +240,8 @@ def main():
     ap.add_argument("--profiles", action="store_true", help="record omega1, omega3, eta along S")
     ap.add_argument("--refine-at", default="", help="mesh.refine_at in L, e.g. 0.24,0.76")
     ap.add_argument("--grading", type=float, default=1.0, help="mesh.grading")
+    ap.add_argument("--stage1-elements", type=int, default=48,
+                    help="the uniform mesh of stage 1 when graded")
     ap.add_argument("--energies-at", default="", help="d/L of fixed-d solves, e.g. 0.05,0.1")
     ap.add_argument("--out", default="")
     args = ap.parse_args()
@@ -239,7 +249,7 @@ def main():
     rec = run(args.variable, args.elements, args.penalty, args.ds, args.ds_max,
               args.main_points, args.after, args.branch_points, args.sign, not args.whole_loop,
               args.model, args.profiles, floats(args.refine_at) or None, args.grading,
-              floats(args.energies_at))
+              floats(args.energies_at), args.stage1_elements)
     for row in rec.get("fixed_d", []):
         print(f"d/L = {row['d_over_L']:g}: E/(D W) = {row.get('E_over_DW')}",
               row.get("failure", ""), [round(c["S"], 5) for c in row.get("crossings", [])])

@@ -115,3 +115,18 @@ def test_the_formulation_builds_the_graded_mesh():
     fm = Formulation(scene, MPI.COMM_SELF)
     x = np.sort(fm.mesh.geometry.x[:, 0]) * fm.scales.length
     assert np.allclose(x, graded_vertices(6, 1.0, [0.25, 0.75], 2.0), rtol=0.0, atol=1e-14)
+
+
+def test_points_next_to_the_vertices_of_small_elements_are_found():
+    # dolfinx 0.5's collision test alone misses some of these (compat.eval_many_at_points)
+    import dolfinx
+    from fem_ribbon import compat
+    v = graded_vertices(96, 1.0, [0.237, 0.763], 2.0)
+    mesh = compat.interval_mesh_3d(MPI.COMM_SELF, 96, 1.0, v)
+    f = dolfinx.fem.Function(dolfinx.fem.FunctionSpace(mesh, ("Lagrange", 1)))
+    f.interpolate(lambda x: x[0])
+    S = np.concatenate([v[1:-1] + e for e in (-1e-9, -1e-10, 1e-10, 1e-9, 3e-9)])
+    points = np.zeros((len(S), 3))
+    points[:, 0] = S
+    values = compat.eval_many_at_points([f], points)[0][:, 0]
+    assert np.allclose(values, S, rtol=0.0, atol=1e-12)
