@@ -14,7 +14,7 @@ point adds what tells the two formulations apart along the branch:
 `--refine-at 0.24,0.76 --grading 2` grades the mesh towards those S (mesh.refine_at, both
 stages); `--energies-at 0.05,0.1` first solves the main branch at those d by natural steps
 (Newton, steps <= 0.01 L) and records E, R_y and the crossings there, then the continuation
-starts again from d = 0.
+starts again from d = 0, or from `--start-d` (reached by natural steps).
     PYTHONPATH=$PWD:$PWD/benchmarks /work/main/.venv/bin/python benchmarks/snap_through_sadowsky.py \
         --variable angle --elements 48 [--out benchmarks/results/snap_sadowsky_runs/angle_N48.json]
 """
@@ -121,6 +121,19 @@ def crossings(sampler, fm):
     return sorted(out, key=lambda c: c["S"])
 
 
+def m1_zeros(sampler, fm, per_element=8):
+    """The S (in L) where the moment component M1 changes sign, by linear interpolation
+    between per_element stations in each element: where a jump of omega1 free to move would
+    sit (the Weierstrass–Erdmann condition puts it at M1 = 0)."""
+    L = fm.scales.length
+    v = vertices(fm)
+    f = np.linspace(0.0, 1.0, per_element + 1)[:-1]
+    S = np.append((v[:-1, None] + np.diff(v)[:, None] * f).ravel(), v[-1])
+    m1 = sampler.at(S * L, names=("x", "q", "M"))["M"][:, 0]
+    i = np.flatnonzero(m1[:-1] * m1[1:] < 0.0)
+    return [float(S[k] + (S[k + 1] - S[k]) * m1[k] / (m1[k] - m1[k + 1])) for k in i]
+
+
 def jumps(sampler, fm):
     """The sign changes of omega1 at element boundaries (where the DG strains jump): position,
     omega1 L and omega3 L either side, and the jump of H = e − M1 omega1 − M3 omega3 over the
@@ -150,22 +163,34 @@ def jumps(sampler, fm):
     return out
 
 
-def fixed_d(problem, solver, sampler, observe, scale, targets, step=0.01):
+def walk(problem, solver, scale, d, target, step=0.01, halvings=6):
+    """Natural steps in d (in L) from the current equilibrium at d to target: Newton from the
+    previous state, steps <= step, halved from the last converged state when Newton fails.
+    Returns None, or the failure (a dict) after `halvings` halvings."""
+    h = step
+    while d < target:
+        dd, last = min(target, d + h), problem.u.copy()
+        problem.set_parameter(dd / scale)
+        ok, its, res, reason = solver.solve()
+        if ok:
+            d = dd
+        elif h > step / 2 ** halvings:
+            problem.set_state(last)
+            h /= 2
+        else:
+            return {"d_over_L": float(dd), "failure": f"Newton: {reason}, |F| = {res:.2e}"}
+    return None
+
+
+def fixed_d(problem, solver, sampler, observe, scale, targets, start_d=0.0):
     """The main branch at each d of `targets` (increasing, in L) by natural steps from d = 0
-    (Newton from the previous state, steps <= step): E [J], E/(D W), R_y and observe() there;
-    the state at d = 0 is restored after.  Stops at the first step where Newton fails."""
+    (walk): E [J], E/(D W) and observe() there, up to the first failure; then the state at
+    d = start_d (from d = 0 again, by walk)."""
     fm = problem.fm
     DW = fm.user_scene.ribbon.bending_modulus * fm.user_scene.ribbon.width
-    saved, rows, d = problem.u.copy(), [], 0.0
+    start, rows, d = problem.u.copy(), [], 0.0
     for target in targets:
-        n = max(1, int(np.ceil((target - d) / step - 1e-9)))
-        failure = None
-        for dd in np.linspace(d, target, n + 1)[1:]:
-            problem.set_parameter(dd / scale)
-            ok, its, res, reason = solver.solve()
-            if not ok:
-                failure = {"d_over_L": float(dd), "failure": f"Newton: {reason}, |F| = {res:.2e}"}
-                break
+        failure = walk(problem, solver, scale, d, target)
         if failure:
             rows.append(failure)
             break
@@ -173,15 +198,17 @@ def fixed_d(problem, solver, sampler, observe, scale, targets, step=0.01):
         energy = sampler.energy()
         rows.append({"d_over_L": float(target), "energy_J": energy, "E_over_DW": energy / DW,
                      **observe()})
-    problem.set_state(saved)
+    problem.set_state(start)
     problem.set_parameter(0.0)
     assert solver.solve()[0], "the start at d = 0 did not converge again"
+    failure = walk(problem, solver, scale, 0.0, start_d)
+    assert failure is None, f"no natural path to the continuation's start: {failure}"
     return rows
 
 
 def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, after=4,
         branch_points=40, sign=1.0, stop_at_mirror=True, model="sadowsky", profiles=False,
-        refine_at=None, grading=1.0, energies_at=(), stage1_elements=48):
+        refine_at=None, grading=1.0, energies_at=(), stage1_elements=48, start_d=0.0):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
     from fem_ribbon.continuation import ContinuationSettings
     from fem_ribbon.observables import observe as observe_scene
@@ -190,7 +217,7 @@ def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, a
     head = {"case": model, "variable": variable if model == "sadowsky" else None, "elements": elements,
             "strain_penalty": penalty, "delta_over_L": DELTA, "d_max": scale,
             "refine_at": None if refine_at is None else list(refine_at), "grading": grading,
-            "stage1_elements": short.mesh.elements}
+            "stage1_elements": short.mesh.elements, "start_d": start_d}
     t0 = time.perf_counter()
     arch, err1 = run_or_stop(short)
     if err1:
@@ -207,9 +234,11 @@ def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, a
         if model == "sadowsky":
             out["jumps"] = jumps(sampler, fm)
         out["crossings"] = crossings(sampler, fm)
+        out["M1_zeros"] = m1_zeros(sampler, fm)
         return out
 
-    fixed = fixed_d(problem, solver, sampler, observe, scale, energies_at) if energies_at else []
+    fixed = (fixed_d(problem, solver, sampler, observe, scale, energies_at, start_d)
+             if energies_at or start_d else [])
     settings = ContinuationSettings(ds=ds, ds_min=1e-5, ds_max=ds_max, max_points=main_points,
                                     t_min=-1.05, t_max=1.0)
     cont = continuation_class(after, stop_at_mirror)(problem, settings, energy=sampler.energy,
@@ -242,6 +271,9 @@ def main():
     ap.add_argument("--grading", type=float, default=1.0, help="mesh.grading")
     ap.add_argument("--stage1-elements", type=int, default=48,
                     help="the uniform mesh of stage 1 when graded")
+    ap.add_argument("--start-d", type=float, default=0.0,
+                    help="start the continuation at this d/L, reached by natural steps (the "
+                         "tangent at d = 0 may point off the stable branch on fine meshes)")
     ap.add_argument("--energies-at", default="", help="d/L of fixed-d solves, e.g. 0.05,0.1")
     ap.add_argument("--out", default="")
     args = ap.parse_args()
@@ -249,7 +281,7 @@ def main():
     rec = run(args.variable, args.elements, args.penalty, args.ds, args.ds_max,
               args.main_points, args.after, args.branch_points, args.sign, not args.whole_loop,
               args.model, args.profiles, floats(args.refine_at) or None, args.grading,
-              floats(args.energies_at), args.stage1_elements)
+              floats(args.energies_at), args.stage1_elements, args.start_d)
     for row in rec.get("fixed_d", []):
         print(f"d/L = {row['d_over_L']:g}: E/(D W) = {row.get('E_over_DW')}",
               row.get("failure", ""), [round(c["S"], 5) for c in row.get("crossings", [])])
