@@ -121,17 +121,35 @@ def crossings(sampler, fm):
     return sorted(out, key=lambda c: c["S"])
 
 
-def m1_zeros(sampler, fm, per_element=8):
-    """The S (in L) where the moment component M1 changes sign, by linear interpolation
-    between per_element stations in each element: where a jump of omega1 free to move would
-    sit (the Weierstrass–Erdmann condition puts it at M1 = 0)."""
-    L = fm.scales.length
+def stations(fm, per_element=8):
+    """per_element stations in each element and the last vertex, in L (graded or uniform)."""
     v = vertices(fm)
     f = np.linspace(0.0, 1.0, per_element + 1)[:-1]
-    S = np.append((v[:-1, None] + np.diff(v)[:, None] * f).ravel(), v[-1])
-    m1 = sampler.at(S * L, names=("x", "q", "M"))["M"][:, 0]
+    return np.append((v[:-1, None] + np.diff(v)[:, None] * f).ravel(), v[-1])
+
+
+def m1_zeros(sampler, fm):
+    """The S (in L) where the moment component M1 changes sign, by linear interpolation
+    between the stations: where a jump of omega1 free to move would sit (the
+    Weierstrass–Erdmann condition puts it at M1 = 0, where |omega1| = |omega3|)."""
+    S = stations(fm)
+    m1 = sampler.at(S * fm.scales.length, names=("x", "q", "M"))["M"][:, 0]
     i = np.flatnonzero(m1[:-1] * m1[1:] < 0.0)
     return [float(S[k] + (S[k + 1] - S[k]) * m1[k] / (m1[k] - m1[k + 1])) for k in i]
+
+
+def region2(sampler, fm):
+    """The intervals [S0, S1] (in L, between stations) where |omega1| < |omega3|: where
+    Sadowsky's density (D W/2)(omega1² + omega3²)²/omega1² exceeds its convex hull 2 D W
+    omega3² (Freddi et al.'s corrected model), which a jump of omega1 from +|omega3| to
+    −|omega3| skips."""
+    S = stations(fm)
+    w = sampler.at(S * fm.scales.length, names=("x", "q", "omega"))["omega"]
+    inside = np.abs(w[:, 0]) < np.abs(w[:, 2])
+    edges = np.flatnonzero(np.diff(inside.astype(int)))
+    starts = [0] * bool(inside[0]) + [k + 1 for k in edges if not inside[k]]
+    ends = [k for k in edges if inside[k]] + [len(S) - 1] * bool(inside[-1])
+    return [[float(S[a]), float(S[b])] for a, b in zip(starts, ends)]
 
 
 def jumps(sampler, fm):
@@ -235,6 +253,7 @@ def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, a
             out["jumps"] = jumps(sampler, fm)
         out["crossings"] = crossings(sampler, fm)
         out["M1_zeros"] = m1_zeros(sampler, fm)
+        out["region2"] = region2(sampler, fm)
         return out
 
     fixed = (fixed_d(problem, solver, sampler, observe, scale, energies_at, start_d)
