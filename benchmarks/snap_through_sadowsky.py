@@ -33,12 +33,13 @@ SAMPLES = 961  # stations along the strip for the extrema of the strains and of 
 
 
 def scenes(variable, elements, penalty, model="sadowsky", refine_at=None, grading=1.0,
-           stage1_elements=48):
+           stage1_elements=None):
     """Stage 1 and stage 2 scenes of Sadowsky's model (or the corrected one, which has no
     generatrix variable), and d_max (t = 1).  Graded towards refine_at (in L) if given: then
-    stage 1 runs on a uniform mesh of stage1_elements (the flat strip's symmetry break fails
-    on graded meshes: no shift below its eigenvalues), whose planar arch stage 2 interpolates
-    and solves again on the graded mesh."""
+    stage 1 runs on a uniform mesh of stage1_elements (default 48: the flat strip's symmetry
+    break fails on graded meshes, no shift below its eigenvalues), whose planar arch stage 2
+    interpolates and solves again on the graded mesh; so does a uniform stage 2 given
+    stage1_elements."""
     import tempfile
     from snap_through import SCENES, stages
     overrides = {"mesh.elements": elements, "mesh.strain_penalty": penalty}
@@ -51,10 +52,13 @@ def scenes(variable, elements, penalty, model="sadowsky", refine_at=None, gradin
         path.write_text(text)
     d_max = round(0.95 * np.sqrt(1.0 - (1.0 - DELTA) ** 2), 3)  # short of the chord limit
     short, second = stages(path, overrides, DELTA, d_max, 10)
-    if refine_at is not None and grading != 1.0:
-        graded = {**overrides, "mesh.refine_at": list(refine_at), "mesh.grading": grading}
-        short = stages(path, {**overrides, "mesh.elements": stage1_elements}, DELTA, d_max, 10)[0]
-        second = stages(path, graded, DELTA, d_max, 10)[1]
+    graded = refine_at is not None and grading != 1.0
+    if graded:
+        second = stages(path, {**overrides, "mesh.refine_at": list(refine_at),
+                               "mesh.grading": grading}, DELTA, d_max, 10)[1]
+    if graded or stage1_elements:
+        short = stages(path, {**overrides, "mesh.elements": stage1_elements or 48}, DELTA, d_max,
+                       10)[0]
     return short, second, d_max
 
 
@@ -226,7 +230,7 @@ def fixed_d(problem, solver, sampler, observe, scale, targets, start_d=0.0):
 
 def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, after=4,
         branch_points=40, sign=1.0, stop_at_mirror=True, model="sadowsky", profiles=False,
-        refine_at=None, grading=1.0, energies_at=(), stage1_elements=48, start_d=0.0):
+        refine_at=None, grading=1.0, energies_at=(), stage1_elements=None, start_d=0.0):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
     from fem_ribbon.continuation import ContinuationSettings
     from fem_ribbon.observables import observe as observe_scene
@@ -288,8 +292,8 @@ def main():
     ap.add_argument("--profiles", action="store_true", help="record omega1, omega3, eta along S")
     ap.add_argument("--refine-at", default="", help="mesh.refine_at in L, e.g. 0.24,0.76")
     ap.add_argument("--grading", type=float, default=1.0, help="mesh.grading")
-    ap.add_argument("--stage1-elements", type=int, default=48,
-                    help="the uniform mesh of stage 1 when graded")
+    ap.add_argument("--stage1-elements", type=int, default=None,
+                    help="the uniform mesh of stage 1 (default: 48 when graded, else the mesh)")
     ap.add_argument("--start-d", type=float, default=0.0,
                     help="start the continuation at this d/L, reached by natural steps (the "
                          "tangent at d = 0 may point off the stable branch on fine meshes)")
