@@ -33,7 +33,7 @@ SAMPLES = 961  # stations along the strip for the extrema of the strains and of 
 
 
 def scenes(variable, elements, penalty, model="sadowsky", refine_at=None, grading=1.0,
-           stage1_elements=None):
+           stage1_elements=None, atol=None):
     """Stage 1 and stage 2 scenes of Sadowsky's model (or the corrected one, which has no
     generatrix variable), and d_max (t = 1).  Graded towards refine_at (in L) if given: then
     stage 1 runs on a uniform mesh of stage1_elements (default 48: the flat strip's symmetry
@@ -43,6 +43,8 @@ def scenes(variable, elements, penalty, model="sadowsky", refine_at=None, gradin
     import tempfile
     from snap_through import SCENES, stages
     overrides = {"mesh.elements": elements, "mesh.strain_penalty": penalty}
+    if atol:  # Newton's absolute tolerance on the residual (in stiffness/L²; solver default 1e-10)
+        overrides["solver.options"] = {"snes_atol": atol}
     path = SCENES / "snap_through_sadowsky.toml"
     if model == "sadowsky":
         overrides["mesh.eta_variable"] = variable
@@ -230,16 +232,17 @@ def fixed_d(problem, solver, sampler, observe, scale, targets, start_d=0.0):
 
 def run(variable, elements, penalty=1.0, ds=0.02, ds_max=0.05, main_points=40, after=4,
         branch_points=40, sign=1.0, stop_at_mirror=True, model="sadowsky", profiles=False,
-        refine_at=None, grading=1.0, energies_at=(), stage1_elements=None, start_d=0.0):
+        refine_at=None, grading=1.0, energies_at=(), stage1_elements=None, start_d=0.0,
+        atol=None):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
     from fem_ribbon.continuation import ContinuationSettings
     from fem_ribbon.observables import observe as observe_scene
     short, second, scale = scenes(variable, elements, penalty, model, refine_at, grading,
-                                  stage1_elements)
+                                  stage1_elements, atol)
     head = {"case": model, "variable": variable if model == "sadowsky" else None, "elements": elements,
             "strain_penalty": penalty, "delta_over_L": DELTA, "d_max": scale,
             "refine_at": None if refine_at is None else list(refine_at), "grading": grading,
-            "stage1_elements": short.mesh.elements, "start_d": start_d}
+            "stage1_elements": short.mesh.elements, "start_d": start_d, "snes_atol": atol}
     t0 = time.perf_counter()
     arch, err1 = run_or_stop(short)
     if err1:
@@ -297,6 +300,8 @@ def main():
     ap.add_argument("--start-d", type=float, default=0.0,
                     help="start the continuation at this d/L, reached by natural steps (the "
                          "tangent at d = 0 may point off the stable branch on fine meshes)")
+    ap.add_argument("--atol", type=float, default=None,
+                    help="solver.options.snes_atol (the finest graded meshes stall at |F| ~ 1e-10)")
     ap.add_argument("--energies-at", default="", help="d/L of fixed-d solves, e.g. 0.05,0.1")
     ap.add_argument("--out", default="")
     args = ap.parse_args()
@@ -304,7 +309,7 @@ def main():
     rec = run(args.variable, args.elements, args.penalty, args.ds, args.ds_max,
               args.main_points, args.after, args.branch_points, args.sign, not args.whole_loop,
               args.model, args.profiles, floats(args.refine_at) or None, args.grading,
-              floats(args.energies_at), args.stage1_elements, args.start_d)
+              floats(args.energies_at), args.stage1_elements, args.start_d, args.atol)
     for row in rec.get("fixed_d", []):
         print(f"d/L = {row['d_over_L']:g}: E/(D W) = {row.get('E_over_DW')}",
               row.get("failure", ""), [round(c["S"], 5) for c in row.get("crossings", [])])
