@@ -381,9 +381,9 @@ def eval_many_at_points(functions, points, tree=None):
     for i in range(len(points)):
         cells = colliding.links(i)
         if not cells.size:
-            # dolfinx 0.5's GJK test misses points within ~1e-10 to 1e-8 of a vertex of cells
-            # shorter than ~1e-3 (graded meshes); on the straight interval mesh of
-            # interval_mesh_3d a cell's bounding box is the cell itself
+            # dolfinx 0.5's GJK test misses some points very close to a vertex of short cells
+            # (graded meshes); on the straight interval mesh of interval_mesh_3d a cell's
+            # bounding box is the cell itself
             cells = candidates.links(i)
         cells = cells[cells < n_local]
         if cells.size:

@@ -540,10 +540,12 @@ def _check_mesh(s):
         fail("mesh.end_grading", "grades towards the ends: not with a grading towards "
                                  "mesh.refine_at (set one of mesh.grading, mesh.end_grading to 1)")
     centres = 1 if isinstance(m.refine_at, float) else len(m.refine_at or ())
-    if m.grading != 1.0 and m.elements <= centres:
-        fail("mesh.refine_at", f"grades towards {centres} points: needs mesh.elements > "
-                               f"{centres} (one element at least between two of 0, the points "
-                               f"and ribbon.length), got mesh.elements = {m.elements}")
+    fewest = min((m.elements, *m.sequence))  # every mesh of the sequence is graded the same
+    if m.grading != 1.0 and fewest <= centres:
+        key = "mesh.elements" if fewest == m.elements else "mesh.sequence"
+        fail("mesh.refine_at", f"grades towards {centres} points: needs more than {centres} "
+                               f"elements on every mesh (one at least between two of 0, the "
+                               f"points and ribbon.length), got {key} with {fewest}")
     _check_sequence(s)
     return s
 

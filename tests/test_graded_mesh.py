@@ -99,7 +99,9 @@ def test_scene_keeps_a_number_a_float_and_a_list_a_tuple():
     ({"refine_at": []}, "mesh.refine_at", "non-empty"),
     ({"refine_at": 1.5}, "mesh.refine_at", "must lie in (0, 1)"),
     ({"refine_at": [0.2, 0.4], "grading": 2.0, "elements": 2}, "mesh.refine_at",
-     "mesh.elements > 2"),
+     "more than 2 elements"),
+    ({"refine_at": [0.2, 0.4, 0.6], "grading": 2.0, "elements": 8, "sequence": [3]},
+     "mesh.refine_at", "mesh.sequence with 3"),
     ({"refine_at": [0.2, 0.4], "grading": 2.0, "end_grading": 2.0}, "mesh.end_grading",
      "mesh.refine_at"),
 ])
