@@ -539,6 +539,7 @@ def _check_mesh(s):
     if m.end_grading != 1.0 and m.refine_at is not None and m.grading != 1.0:
         fail("mesh.end_grading", "grades towards the ends: not with a grading towards "
                                  "mesh.refine_at (set one of mesh.grading, mesh.end_grading to 1)")
+    _check_sequence(s)  # first: its own counts (>= 2, increasing)
     centres = 1 if isinstance(m.refine_at, float) else len(m.refine_at or ())
     fewest = min((m.elements, *m.sequence))  # every mesh of the sequence is graded the same
     if m.grading != 1.0 and fewest <= centres:
@@ -546,7 +547,6 @@ def _check_mesh(s):
         fail("mesh.refine_at", f"grades towards {centres} points: needs more than {centres} "
                                f"elements on every mesh (one at least between two of 0, the "
                                f"points and ribbon.length), got {key} with {fewest}")
-    _check_sequence(s)
     return s
 
 

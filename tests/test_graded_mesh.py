@@ -106,8 +106,9 @@ def test_scene_keeps_a_number_a_float_and_a_list_a_tuple():
      "mesh.refine_at"),
 ])
 def test_bad_refine_at_is_refused_by_name(mesh, key, words):
+    relax = {"initial": {"relax": True}} if "sequence" in mesh else {}  # a sequence needs it
     with pytest.raises(SceneError) as e:
-        scene_from_dict(dict(ARCH, mesh=mesh))
+        scene_from_dict(dict(ARCH, mesh=mesh, **relax))
     assert f"'{key}'" in str(e.value) and words in str(e.value), str(e.value)
 
 
