@@ -57,7 +57,7 @@ from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
 __all__ = ["Rod", "Sadowsky", "elastica_arch", "shoot", "residual", "jacobian", "solve",
-           "follow", "signed_smin", "point", "ROD", "SADOWSKY"]
+           "follow", "switch", "locate", "signed_smin", "point", "ROD", "SADOWSKY"]
 
 DELTA = 0.2
 Q0 = np.array([0.5, 0.5, 0.5, 0.5])  # the clamps' frame (e_y, e_z, e_x): 120 deg about (1,1,1)
@@ -87,24 +87,29 @@ class Rod:
 
     def strains(self, M, side):
         """Body strains (omega1, omega2, omega3) of the body moments M."""
-        return M / self.k
+        return (M[0] / self.k[0], M[1] / self.k[1], M[2] / self.k[2])
 
 
 class Sadowsky:
-    """Sadowsky's strip on the convex branch |eta| <= 1: omega2 = 0, the jump law at M1 = 0."""
+    """Sadowsky's strip: omega2 = 0, the jump law at M1 = 0 (the convex branch |eta| <= 1).
+
+    With clamp_jumps=False the strip keeps the arch's side omega1 > 0 at the clamps and jumps at
+    the two inflections only: where M1 changes sign near a clamp (d > d_c) it stays on that side
+    with |eta| > 1 (the smooth continuation of the branch through d_c, the nonconvex sheet)."""
     jumps = True
 
-    def __init__(self, b=1.0):
+    def __init__(self, b=1.0, clamp_jumps=True):
         self.b = b
+        self.start_side, self.max_jumps = (None, None) if clamp_jumps else (1.0, 2)
 
     def strains(self, M, side):
         """Body strains of M on the side `side` = sign(omega1) (kept fixed between jumps)."""
         m1, m3 = M[0], M[2]
         norm = math.hypot(m1, m3)
         if norm < 1e-300:
-            return np.zeros(3)
+            return (0.0, 0.0, 0.0)
         p = norm + side * m1  # |M| + |M1| on this side (>= 0 also slightly past M1 = 0)
-        return np.array([side * p * p / (4 * self.b * norm), 0.0, p * m3 / (4 * self.b * norm)])
+        return (side * p * p / (4 * self.b * norm), 0.0, p * m3 / (4 * self.b * norm))
 
     def energy_density(self, omega):
         """e = (B/2)(omega1^2 + omega3^2)^2 / omega1^2."""
@@ -123,14 +128,21 @@ SADOWSKY = Sadowsky()
 
 def rhs(S, y, n, law, side):
     """d/dS of y = (x, q, m, E)."""
-    q, m = y[3:7], y[7:10]
-    d1, d2, d3 = frame(q)
-    M = np.array([m @ d1, m @ d2, m @ d3])
-    om = law.strains(M, side)
-    w, a, b, c = q
-    dq = 0.5 * np.array([-a * om[0] - b * om[1] - c * om[2], w * om[0] + b * om[2] - c * om[1],
-                         w * om[1] + c * om[0] - a * om[2], w * om[2] + a * om[1] - b * om[0]])
-    return np.concatenate([d3, dq, -np.cross(d3, n), [0.5 * (M @ om)]])
+    # scalar arithmetic: this is the inner loop (numpy's small-array calls cost more here)
+    w, a, b, c, m1, m2, m3 = y[3:10].tolist()
+    r = 1.0 / (w * w + a * a + b * b + c * c)
+    d1 = (1 - 2 * (b * b + c * c) * r, 2 * (a * b + w * c) * r, 2 * (a * c - w * b) * r)
+    d2 = (2 * (a * b - w * c) * r, 1 - 2 * (a * a + c * c) * r, 2 * (b * c + w * a) * r)
+    d3 = (2 * (a * c + w * b) * r, 2 * (b * c - w * a) * r, 1 - 2 * (a * a + b * b) * r)
+    M = (m1 * d1[0] + m2 * d1[1] + m3 * d1[2], m1 * d2[0] + m2 * d2[1] + m3 * d2[2],
+         m1 * d3[0] + m2 * d3[1] + m3 * d3[2])
+    o1, o2, o3 = law.strains(M, side)
+    nx, ny, nz = n
+    return [d3[0], d3[1], d3[2],
+            0.5 * (-a * o1 - b * o2 - c * o3), 0.5 * (w * o1 + b * o3 - c * o2),
+            0.5 * (w * o2 + c * o1 - a * o3), 0.5 * (w * o3 + a * o2 - b * o1),
+            ny * d3[2] - nz * d3[1], nz * d3[0] - nx * d3[2], nx * d3[1] - ny * d3[0],
+            0.5 * (M[0] * o1 + M[1] * o2 + M[2] * o3)]
 
 
 def moment1(S, y, n, law, side):
@@ -142,10 +154,11 @@ def shoot(u, law, rtol=1e-12, dense=False):
     """Integrate from S = 0 with (m(0), n) = u: (y(L), the jumps [(S, state)], pieces)."""
     n = np.asarray(u[3:], float)
     y = np.concatenate([[0.0, 0.0, 0.0], Q0, u[:3], [0.0]])
-    side, S, jumps, pieces = 1.0 if moment1(0, y, n, law, 1) >= 0 else -1.0, 0.0, [], []
+    side = getattr(law, "start_side", None) or (1.0 if moment1(0, y, n, law, 1) >= 0 else -1.0)
+    S, jumps, pieces = 0.0, [], []
     while True:
         event = None
-        if law.jumps:
+        if law.jumps and (law.max_jumps is None or len(jumps) < law.max_jumps):
             event = lambda s, yy, *a: moment1(s, yy, *a)
             event.terminal, event.direction = True, -side
         sol = solve_ivp(rhs, (S, 1.0), y, method="DOP853", rtol=rtol, atol=1e-3 * rtol,
@@ -208,15 +221,16 @@ def tangent(J, previous=None):
     return sign * t
 
 
-def correct(U, t, law, rtol=1e-12, tol=1e-11, iters=25):
-    """Pseudo-arclength corrector on the hyperplane through U normal to t: (U, J)."""
-    U0, J = U.copy(), None
+def correct(U, t, law, rtol=1e-12, tol=1e-11, iters=12, J=None):
+    """Pseudo-arclength corrector on the hyperplane through U normal to t, chord Newton from the
+    Jacobian J if given (a neighbour's), refreshed every 6 iterations: (U, J at U)."""
+    U0 = U.copy()
     for k in range(iters):
         F = residual(U[:6], U[6], law, rtol)
         g = t @ (U - U0)
         if np.linalg.norm(F) < tol and abs(g) < tol:
             return U, jacobian(U[:6], U[6], law, rtol)
-        if J is None or k % 4 == 0:
+        if J is None or (k and k % 6 == 0):
             J = jacobian(U[:6], U[6], law, rtol)
         A = np.vstack([np.column_stack([J, DF_DD]), t])
         U = U - np.linalg.solve(A, np.concatenate([F, [g]]))
@@ -258,30 +272,57 @@ def elastica_arch(delta=DELTA, b1=1.0):
             b1 * lam ** 2 * (2 * m - delta))
 
 
-def follow(U, law, d_max, dd, rtol=1e-12, d_min=-1e-9, max_points=400, cap=5.0, log=print):
-    """Pseudo-arclength from the solution U = (u, d), steps of about dd in d (at most `cap` in
-    the norm of (u, d), so that a fold is passed): the branch's point records and states."""
-    U, J = correct(U, np.eye(7)[6], law, rtol)
-    t = tangent(J)
+def follow(U, law, d_max, dd, rtol=1e-12, d_min=-1e-9, max_points=400, cap=2.0, normal=None,
+           stop=None, log=lambda s: print(s, flush=True)):
+    """Pseudo-arclength from U = (u, d), first corrected on the hyperplane normal to `normal`
+    (default: d fixed) and oriented along it, steps of about dd in d (at most `cap` in the norm
+    of (u, d), so that a fold is passed), until d leaves [d_min, d_max], max_points or
+    stop(points): the branch's point records and states (U, J, tangent)."""
+    normal = np.eye(7)[6] if normal is None else normal
+    U, J = correct(U, normal, law, rtol)
+    t = tangent(J, normal)
     points, states = [point(U, J, law, rtol)], [(U, J, t)]
-    while d_min <= U[6] <= d_max and len(points) < max_points:
+    while d_min <= U[6] <= d_max and len(points) < max_points and not (stop and stop(points)):
         h = ds = min(dd / max(abs(t[6]), 1e-12), cap)
+        chord = J  # the neighbour's Jacobian; dropped after a failure (it may be near-singular)
         while True:
             try:
-                Un, Jn = correct(U + h * t, t, law, rtol)
-                break
+                Un, Jn = correct(U + h * t, t, law, rtol, J=chord)
+                tn = tangent(Jn, t)
+                # a corrector that moved far off the predictor, or a tangent that turned much,
+                # may have jumped to another branch: halve the step
+                if np.linalg.norm(Un - U - h * t) < 0.2 * h and tn @ t > 0.95:
+                    break
             except (RuntimeError, np.linalg.LinAlgError):
-                h /= 2
-                if h < 1e-6 * ds:
-                    raise
-        t = tangent(Jn, t)
+                pass
+            if chord is not None:
+                chord = None
+                continue
+            h /= 2
+            if h < 1e-6 * ds:
+                raise RuntimeError(f"the step fell below {1e-6 * ds:.2g} at d = {U[6]:.6g}")
+        t = tn
         U, J = Un, Jn
         points.append(point(U, J, law, rtol))
         states.append((U, J, t))
         p = points[-1]
         log(f"  d = {p['d']:.6f}  E = {p['energy']:.6f}  R_y = {p['end_force_y']:.4f}  "
-            f"z_mid = {p['z_mid']:+.5f}  sdet*smin = {p['signed_smin']:+.3e}  dd/ds = {t[6]:+.3f}")
+            f"z_mid = {p['z_mid']:+.5f}  sdet*smin = {p['signed_smin']:+.3e}  dd/ds = {t[6]:+.3f}"
+            + (f"  jumps at {[round(j['S'], 5) for j in p['jumps']]}" if "jumps" in p else ""))
     return points, states
+
+
+def switch(U, null, law, d_max, dd, rtol=1e-12, amplitude=0.3, max_points=60, log=None):
+    """The branch emanating from the pitchfork U along the null vector `null` (of J, in u): one
+    step of `amplitude` off it, corrected normal to the mode, then followed until 3 points past
+    the mirror state (z_mid changes sign)."""
+    mode = np.concatenate([null, [0.0]])
+    def past_mirror(points):
+        z = [p["z_mid"] for p in points]
+        k = next((i for i in range(1, len(z)) if z[i] * z[i - 1] < 0), None)
+        return k is not None and len(z) - k >= 3
+    return follow(U + amplitude * mode, law, d_max, dd, rtol, d_min=0.0, max_points=max_points,
+                  normal=mode, stop=past_mirror, **({'log': log} if log else {}))
 
 
 def at_chord(tau, Ua, Ub, law, rtol=1e-12):
@@ -331,15 +372,34 @@ def at_d(d, states, law, rtol=1e-12):
     return point(np.concatenate([u, [d]]), J, law, rtol)
 
 
-def singular_points(states, law, rtol=1e-12, first_only=True):
-    """Locate the zeros of sign(det J) sigma_min(J) between consecutive branch points."""
+def singular_points(points, states, law, rtol=1e-12):
+    """The zeros of sign(det J) sigma_min(J) between consecutive branch points, located; where the
+    number of jumps changes in between (a jump enters at a clamp, M1 = 0 there) the map is not
+    smooth and the sign change is recorded as such, with d_c where M1(0) = u[1] vanishes."""
     found = []
-    for (Ua, Ja, _), (Ub, Jb, _) in zip(states, states[1:]):
-        if signed_smin(Ja) * signed_smin(Jb) < 0:
+    for k in range(len(states) - 1):
+        (Ua, Ja, _), (Ub, Jb, _) = states[k], states[k + 1]
+        if signed_smin(Ja) * signed_smin(Jb) >= 0:
+            continue
+        if len(points[k].get("jumps", ())) == len(points[k + 1].get("jumps", ())):
             found.append(locate(Ua, Ub, law, rtol)[0])
-            if first_only:
-                break
+        else:
+            found.append(clamp_jump_birth(points, states, k, law, rtol))
     return found
+
+
+def clamp_jump_birth(points, states, k, law, rtol=1e-12):
+    """Where the jump count changes between points k, k+1: d_c (M1(0) = 0, by brentq on the
+    chord) and sign(det J) sigma_min either side (the shooting map has a kink there)."""
+    (Ua, Ja, _), (Ub, Jb, _) = states[k], states[k + 1]
+    tau = brentq(lambda t: at_chord(t, Ua, Ub, law, rtol)[0][1], 0.0, 1.0, xtol=1e-10)
+    U = at_chord(tau, Ua, Ub, law, rtol)[0]
+    return {"type": "kink: a jump enters at each clamp (M1(0) = 0)", "d": float(U[6]),
+            "energy": float(shoot(U[:6], law, rtol)[0][10]), "end_force_y": float(U[4]),
+            "z_mid": None, "null_dn": [], "fold_measure": float("nan"),
+            "between_d": [points[k]["d"], points[k + 1]["d"]],
+            "signed_smin_either_side": [signed_smin(Ja), signed_smin(Jb)],
+            "jumps_either_side": [len(points[k]["jumps"]), len(points[k + 1]["jumps"])]}
 
 
 def start(law):
@@ -353,31 +413,55 @@ def start(law):
     return np.concatenate([solve(u, 0.01, law)[0], [0.01]])
 
 
-CASES = {"rod": (ROD, 0.24, 0.01), "sadowsky": (SADOWSKY, 0.32, 0.01)}
+# case: (law, d_max, step in d)
+CASES = {"rod": (ROD, 0.24, 0.01), "sadowsky": (SADOWSKY, 0.32, 0.01),
+         "sadowsky-nonconvex-clamps": (Sadowsky(clamp_jumps=False), 0.32, 0.01)}
 D_TABLE = (0.05, 0.1, 0.15, 0.2)
 
 
-def run(case, rtol, d_max=None, dd=None):
-    """One case at one rtol: the arch check, the branch, the energies at D_TABLE, the specials."""
+def run(case, rtols, d_max=None, dd=None, emanating=False):
+    """One case: the arch check, the branch (at rtols[0]), the energies at D_TABLE and the
+    singular points, these again at each further rtol (the error bar), the emanating branch."""
     law, dm, step = CASES[case]
-    t0 = time.perf_counter()
-    U = start(law)
+    t0, rtol = time.perf_counter(), rtols[0]
     rec = {"case": case, "rtol": rtol}
     if case == "rod":
         m0, n, E = elastica_arch()
         rec["arch_d0"] = {"closed_form_energy": E, "closed_form_u": np.concatenate([m0, n]).tolist(),
                           "residual_of_closed_form": float(np.linalg.norm(
-                              residual(np.concatenate([m0, n]), 0.0, law, rtol)))}
-    points, states = follow(U, law, d_max or dm, dd or step, rtol)
+                              residual(np.concatenate([m0, n]), 0.0, law, rtol))),
+                          "shooting_energy": float(shoot(np.concatenate([m0, n]), law, rtol)[0][10])}
+    points, states = follow(start(law), law, d_max or dm, dd or step, rtol)
     rec["branch"] = points
-    rec["at_d"] = [at_d(d, states, law, rtol) for d in D_TABLE if d <= points[-1]["d"]
-                   or any(p["d"] >= d for p in points)]
-    rec["singular_points"] = singular_points(states, law, rtol, first_only=False)
+    rec["at_d"] = [at_d(d, states, law, rtol) for d in D_TABLE if d <= points[-1]["d"]]
+    rec["singular_points"] = singular_points(points, states, law, rtol)
     d = np.array([p["d"] for p in points])
-    turns = np.where(np.diff(np.sign(np.diff(d))) != 0)[0] + 1
-    rec["d_extrema_between_points"] = [float(d[i]) for i in turns]
+    rec["d_extrema_between_points"] = [float(d[i]) for i in
+                                       np.where(np.diff(np.sign(np.diff(d))) != 0)[0] + 1]
+    rec["checks"] = [check(r, rec, points, states, law) for r in rtols[1:]]
+    if emanating:
+        rec["emanating"] = emanating_branch(rec, law, rtol)
     rec["wall_time_s"] = time.perf_counter() - t0
     return rec
+
+
+def check(rtol, rec, points, states, law):
+    """The energies at D_TABLE and the located singular points again at another rtol."""
+    smooth = [k for k in range(len(states) - 1)
+              if signed_smin(states[k][1]) * signed_smin(states[k + 1][1]) < 0
+              and len(points[k].get("jumps", ())) == len(points[k + 1].get("jumps", ()))]
+    return {"rtol": rtol, "at_d": [at_d(p["d"], states, law, rtol) for p in rec["at_d"]],
+            "singular_points": [locate(states[k][0], states[k + 1][0], law, rtol)[0]
+                                for k in smooth]}
+
+
+def emanating_branch(rec, law, rtol):
+    """Switch at the first located bifurcation along its null vector and follow the branch past
+    its mirror state: its points and its located singular points (d*)."""
+    b = next(s for s in rec["singular_points"] if s["type"].startswith("bifurcation"))
+    U = np.concatenate([b["u"], [b["d"]]])
+    points, states = switch(U, np.array(b["null_u"]), law, 0.45, 0.01, rtol)
+    return {"branch": points, "singular_points": singular_points(points, states, law, rtol)}
 
 
 def report(rec):
@@ -385,34 +469,52 @@ def report(rec):
     print(f"\n{rec['case']}, rtol {rec['rtol']:g}  ({rec['wall_time_s']:.0f} s)")
     if "arch_d0" in rec:
         a = rec["arch_d0"]
-        print(f"  d = 0: closed-form arch E = {a['closed_form_energy']:.10f}, "
-              f"|F(closed form)| = {a['residual_of_closed_form']:.2e}")
-    print("  d        E/B          R_y        z_mid      jumps S (omega3 there)")
+        print(f"  d = 0: closed-form arch E = {a['closed_form_energy']:.10f} (shooting "
+              f"{a['shooting_energy']:.10f}), |F(closed form)| = {a['residual_of_closed_form']:.2e}")
+    print("  d      E/B           R_y         z_mid      jumps: S (omega3 there)")
     for p in rec["at_d"]:
         j = " ".join(f"{x['S']:.7f} ({x['omega3']:+.5f})" for x in p.get("jumps", []))
         print(f"  {p['d']:.3f}  {p['energy']:.9f}  {p['end_force_y']:10.5f}  {p['z_mid']:+.6f}  {j}")
-    for s in rec["singular_points"]:
-        print(f"  singular point d = {s['d']:.10f}: {s['type']}; null dn = "
-              f"{np.round(s['null_dn'], 6).tolist()}, |w.dF/dd| = {s['fold_measure']:.2e}, "
-              f"E = {s['energy']:.8f}, R_y = {s['end_force_y']:.5f}")
+    specials(rec["singular_points"])
     print(f"  extrema of d along the branch near: {rec['d_extrema_between_points']}")
+    for c in rec["checks"]:
+        de = max(abs(p["energy"] - q["energy"]) for p, q in zip(c["at_d"], rec["at_d"]))
+        dd = [abs(p["d"] - q["d"]) for p, q in zip(c["singular_points"], [
+            s for s in rec["singular_points"] if not s["type"].startswith("kink")])]
+        print(f"  rtol {c['rtol']:g}: max |dE| = {de:.2e}, |d d_singular| = {dd}")
+    if "emanating" in rec:
+        print("  emanating branch:")
+        specials(rec["emanating"]["singular_points"])
+
+
+def specials(found):
+    """Print located singular points."""
+    for s in found:
+        extra = (f"null dn = {np.round(s['null_dn'], 6).tolist()}, |w.dF/dd| = "
+                 f"{s['fold_measure']:.2e}, z_mid = {s['z_mid']:+.6f}" if s["null_dn"] else
+                 f"sign(det) sigma_min either side {s['signed_smin_either_side']}")
+        print(f"  singular point d = {s['d']:.10f}: {s['type']}; {extra}, E = {s['energy']:.8f}, "
+              f"R_y = {s['end_force_y']:.5f}")
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", choices=sorted(CASES), default="rod")
-    ap.add_argument("--rtols", default="1e-12,1e-10", help="the integrator's rtol, comma-separated")
+    ap.add_argument("--rtols", default="1e-12,1e-10",
+                    help="the integrator's rtol: the first follows the branch, the others check")
     ap.add_argument("--d-max", type=float, default=None)
     ap.add_argument("--dd", type=float, default=None, help="the step in d along the branch")
+    ap.add_argument("--emanating", action="store_true",
+                    help="also follow the branch from the first bifurcation (d*)")
     ap.add_argument("--out", default=str(OUT))
     args = ap.parse_args()
-    recs = [run(args.case, float(r), args.d_max, args.dd) for r in args.rtols.split(",")]
-    for r in recs:
-        report(r)
+    rec = run(args.case, [float(r) for r in args.rtols.split(",")], args.d_max, args.dd,
+              args.emanating)
+    report(rec)
     out = Path(args.out)
     data = json.loads(out.read_text()) if out.exists() else {}
     data.update({"benchmark": "lateral snap-through by shooting (scipy DOP853 + Newton)",
-                 "delta_over_L": DELTA, args.case: recs})
+                 "delta_over_L": DELTA, args.case: rec})
     out.write_text(json.dumps(data, indent=1))
     print(f"written {out}")
 
