@@ -414,12 +414,12 @@ def start(law):
 
 
 # case: (law, d_max, step in d)
-CASES = {"rod": (ROD, 0.24, 0.01), "sadowsky": (SADOWSKY, 0.32, 0.01),
+CASES = {"rod": (ROD, 0.212, 0.01), "sadowsky": (SADOWSKY, 0.32, 0.01),
          "sadowsky-nonconvex-clamps": (Sadowsky(clamp_jumps=False), 0.32, 0.01)}
 D_TABLE = (0.05, 0.1, 0.15, 0.2)
 
 
-def run(case, rtols, d_max=None, dd=None, emanating=False):
+def run(case, rtols, d_max=None, dd=None, emanating=False, save=lambda rec: None):
     """One case: the arch check, the branch (at rtols[0]), the energies at D_TABLE and the
     singular points, these again at each further rtol (the error bar), the emanating branch."""
     law, dm, step = CASES[case]
@@ -438,7 +438,10 @@ def run(case, rtols, d_max=None, dd=None, emanating=False):
     d = np.array([p["d"] for p in points])
     rec["d_extrema_between_points"] = [float(d[i]) for i in
                                        np.where(np.diff(np.sign(np.diff(d))) != 0)[0] + 1]
+    rec["wall_time_s"] = time.perf_counter() - t0
+    save(rec)  # the main branch's results first: the rest takes longer
     rec["checks"] = [check(r, rec, points, states, law) for r in rtols[1:]]
+    save(rec)
     if emanating:
         rec["emanating"] = emanating_branch(rec, law, rtol)
     rec["wall_time_s"] = time.perf_counter() - t0
@@ -509,14 +512,19 @@ def main():
     ap.add_argument("--out", default=str(OUT))
     args = ap.parse_args()
     rec = run(args.case, [float(r) for r in args.rtols.split(",")], args.d_max, args.dd,
-              args.emanating)
+              args.emanating, lambda rec: save(args.out, args.case, rec))
     report(rec)
-    out = Path(args.out)
+    save(args.out, args.case, rec)
+
+
+def save(path, case, rec):
+    """Put the case's record into the json at `path` (other cases kept)."""
+    out = Path(path)
     data = json.loads(out.read_text()) if out.exists() else {}
     data.update({"benchmark": "lateral snap-through by shooting (scipy DOP853 + Newton)",
-                 "delta_over_L": DELTA, args.case: rec})
+                 "delta_over_L": DELTA, case: rec})
     out.write_text(json.dumps(data, indent=1))
-    print(f"written {out}")
+    print(f"written {out}", flush=True)
 
 
 if __name__ == "__main__":

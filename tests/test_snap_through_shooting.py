@@ -55,8 +55,8 @@ def test_shooting_reproduces_the_clamped_elastica_arch():
     assert y[10] == pytest.approx(energy, rel=1e-10)  # planar: Sadowsky's energy is B omega1^2/2
 
 
-# the rod's main branch at d = 0.2143 (shooting, rounded): a Newton guess only
-U_DB = [1.83622, 5.12004, 7.89773, -46.8447, 38.2979, 0.0]
+# the rod's main branch at its pitchfork d = 0.2143051 (shooting, rounded): a Newton guess only
+U_DB = [9.69703, 1.36537, 18.20333, -26.91645, 38.29792, 0.0]
 D_B_FE, D_B_FE_ERROR = 0.214305, 3e-6
 
 
@@ -68,4 +68,6 @@ def test_rod_pitchfork_agrees_with_the_fe_threshold():
     # the branch's tangent du/dd = -J^{-1} dF/dd predicts the other end's solution
     u2, J2 = st.solve(u - (hi - lo) * np.linalg.solve(J, st.DF_DD), hi, st.ROD, J=J)
     assert np.sign(np.linalg.det(J)) != np.sign(np.linalg.det(J2))
-    assert abs(u[5]) < 1e-8 and abs(u2[5]) < 1e-8  # the symmetric branch: n_z = 0
+    # the symmetric branch has n_z = 0; n_z is the null mode's component, so |F| / sigma_min
+    # (sigma_min ~ 1e-6 here) sets its error
+    assert abs(u[5]) < 1e-6 and abs(u2[5]) < 1e-6
