@@ -43,7 +43,15 @@ Constitutive laws (B = D W for Sadowsky; lengths in L, moments in B / L, forces 
   M1' = -(d3 x n) . d1 + omega3 M2 does not depend on omega1, so the crossing is transversal
   when that is nonzero (recorded as `dM1_dS` at each jump).
 
-    PYTHONPATH=$PWD .venv/bin/python benchmarks/snap_through_shooting.py --case rod|sadowsky
+Where M1 changes sign at a clamp (M1(0) = 0 at some d_c) a new jump enters there: the shooting
+map is continuous but only piecewise smooth, so a sign change of det J across such a point
+(the number of jumps changes between two branch points) is reported as a kink, with d_c, not
+located as a zero.  The case `sadowsky-no-clamp-jumps` is the other continuation through
+d_c: omega1 > 0 kept at the clamps (|eta| > 1 there: e is convex there but above its convex
+envelope 2 B omega3^2, so the Weierstrass condition fails), jumps at the two inflections only.
+
+    PYTHONPATH=$PWD .venv/bin/python benchmarks/snap_through_shooting.py --case rod|sadowsky \
+        [--emanating] [--rtols 1e-12,1e-10]
 """
 import argparse
 import json
@@ -95,7 +103,7 @@ class Sadowsky:
 
     With clamp_jumps=False the strip keeps the arch's side omega1 > 0 at the clamps and jumps at
     the two inflections only: where M1 changes sign near a clamp (d > d_c) it stays on that side
-    with |eta| > 1 (the smooth continuation of the branch through d_c, the nonconvex sheet)."""
+    with |eta| > 1 (the smooth continuation of the branch through d_c)."""
     jumps = True
 
     def __init__(self, b=1.0, clamp_jumps=True):
@@ -413,9 +421,10 @@ def start(law):
     return np.concatenate([solve(u, 0.01, law)[0], [0.01]])
 
 
-# case: (law, d_max, step in d)
+# case: (law, d_max, step in d); the rod's main branch stops just past its pitchfork (the
+# arclength corrector is singular there; --emanating follows the branch that emanates from it)
 CASES = {"rod": (ROD, 0.212, 0.01), "sadowsky": (SADOWSKY, 0.32, 0.01),
-         "sadowsky-nonconvex-clamps": (Sadowsky(clamp_jumps=False), 0.32, 0.01)}
+         "sadowsky-no-clamp-jumps": (Sadowsky(clamp_jumps=False), 0.32, 0.01)}
 D_TABLE = (0.05, 0.1, 0.15, 0.2)
 
 

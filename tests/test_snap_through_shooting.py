@@ -28,6 +28,22 @@ def test_jump_law_inverts_sadowsky_on_the_convex_branch():
         assert law.energy_density(om) == pytest.approx(h, rel=1e3 * EPS)
 
 
+def test_fixed_side_law_covers_eta_above_one_and_is_convex():
+    """With the side s kept, strains(M, s) inverts the forward law also where s M1 < 0 (|eta| > 1,
+    the continuation without clamp jumps), and h_s = (|M| + s M1)^2 / (8 B) is convex."""
+    law = st.Sadowsky(b=1.0)
+    rng = np.random.default_rng(5)
+    h = lambda M, s: (np.hypot(M[0], M[2]) + s * M[0]) ** 2 / 8.0
+    for _ in range(200):
+        M, N = rng.normal(size=3), rng.normal(size=3)
+        om = np.asarray(law.strains(M, 1.0))
+        assert om[0] > 0 and (abs(om[2]) > om[0]) == (M[0] < 0)
+        # M1 = B omega1 (1 - eta^4): round-off grows like eta^4 where M1 ~ -|M| (omega -> 0)
+        tol = 1e3 * EPS * (1 + (om[2] / om[0]) ** 4) * np.hypot(M[0], M[2])
+        assert np.allclose(law.moments(om), M[[0, 2]], rtol=0, atol=tol)
+        assert h((M + N) / 2, 1.0) <= (h(M, 1.0) + h(N, 1.0)) / 2 + 10 * EPS
+
+
 def test_jump_at_m1_zero_has_continuous_hamiltonian():
     """At M1 = 0 the two sides are eta = +-1, each side's forward law gives back M, [H] = 0."""
     law = st.Sadowsky(b=1.3)
