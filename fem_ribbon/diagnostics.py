@@ -16,10 +16,11 @@ from mpi4py import MPI
 from . import compat, kinematics as kin
 from .units import MOMENT
 
-__all__ = ["rigid_twist", "warn_rigid_twist"]
+__all__ = ["rigid_twist", "warn_rigid_twist", "twisted_inflections", "warn_twisted_inflection"]
 
 log = logging.getLogger(__name__)
 TOL = np.sqrt(np.finfo(float).eps)  # relative: "zero" is below this share of its scale
+TWIST_SHARE = 1e-2  # |omega3| at a sign change of omega1, over max |omega|, that counts as twisted
 
 
 def _max_flat_strain(fm):
@@ -75,4 +76,50 @@ def warn_rigid_twist(fm):
             "perturbation_axis), or use model 'sadowsky_corrected' (finite for pure twist) or "
             "'rod'", name, fm.ends.position(name) * fm.scales.length, m3 * unit, m3,
             fm.scene.model)
+    return found
+
+
+def _strain_nodes(fm):
+    """(S, omega1, omega3) at every dof node of omega on every rank [solve units], by S."""
+    V, dofs = fm.space.collapse("omega")
+    n = V.dofmap.index_map.size_local
+    S = V.tabulate_dof_coordinates()[:n, 0]
+    omega = fm.u.x.array[dofs[:n * V.dofmap.index_map_bs]].reshape(n, -1)
+    rows = np.column_stack([S, omega[:, 0], omega[:, 2]])
+    rows = np.concatenate(fm.comm.allgather(rows))
+    return rows[np.argsort(rows[:, 0], kind="stable")]
+
+
+def twisted_inflections(fm):
+    """[S [solve units]] where a Sadowsky strip's omega1 changes sign between neighbouring
+    strain nodes (inside an element, or across a node where the DG strains jump) while
+    |omega3| there exceeds TWIST_SHARE of max |omega|.  Collective."""
+    if fm.scene.model != "sadowsky" or "omega" not in fm.index:
+        return []
+    rows = _strain_nodes(fm)
+    scale = float(np.max(np.abs(rows[:, 1:]))) if len(rows) else 0.0
+    if scale == 0.0:
+        return []
+    w1, w3 = rows[:, 1], rows[:, 2]
+    flips = np.flatnonzero(w1[:-1] * w1[1:] < 0.0)
+    twisted = flips[np.minimum(np.abs(w3[flips]), np.abs(w3[flips + 1])) > TWIST_SHARE * scale]
+    found = []
+    for S in 0.5 * (rows[twisted, 0] + rows[twisted + 1, 0]):  # one S per inflection
+        if not found or S - found[-1] > 1e-6 * fm.length:
+            found.append(float(S))
+    return found
+
+
+def warn_twisted_inflection(fm):
+    """Log a warning (rank 0) if `twisted_inflections` finds any; returns them.  Collective."""
+    found = twisted_inflections(fm)
+    if found and fm.comm.rank == 0:
+        L = fm.scales.length
+        log.warning(
+            "fem_ribbon: Sadowsky's energy (D W/2)(omega1² + omega3²)²/omega1² is not integrable "
+            "where omega1 changes sign while omega3 ≠ 0, as it does here near S = %s: the exact "
+            "strip's strains jump there (at M1 = 0), and this discretisation pins that jump at a "
+            "node or smears it over one element, so this state's stability, and any threshold "
+            "along its path, depend on the mesh.  For mesh-converged stability use model "
+            "'wunderlich' with the strip's width", ", ".join(f"{S * L:.4g}" for S in found[:6]))
     return found

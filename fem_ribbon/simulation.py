@@ -16,7 +16,7 @@ import numpy as np
 from mpi4py import MPI
 
 from . import compat, logs
-from .diagnostics import warn_rigid_twist
+from .diagnostics import warn_rigid_twist, warn_twisted_inflection
 from .formulation import Formulation
 from .planar import formulation_of
 from . import profile as prof
@@ -99,6 +99,7 @@ def run(scene, out=None, comm=MPI.COMM_WORLD, petsc_options=None, initial=None, 
         steps, continued, failure = follow_path(r, actions)
     if failure is None:  # a converged answer the model gives but the user may not mean
         warn_rigid_twist(r.fm)
+        warn_twisted_inflection(r.fm)
     if first is not None:
         steps = [first] + list(steps)
     estimate = model_choice.assess(r.fm, r.sampler) if steps else None

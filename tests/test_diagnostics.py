@@ -27,8 +27,11 @@ def cantilever(model, moment, length=1.0, width=0.05, D=1.0, initial=None):
 
 
 def warnings_of(caplog):
+    """The rigid-twist warnings logged (not the twisted-inflection one, which a bent and
+    twisted Sadowsky strip may rightly get)."""
     return [r for r in caplog.records
-            if r.name == "fem_ribbon.diagnostics" and r.levelno == logging.WARNING]
+            if r.name == "fem_ribbon.diagnostics" and r.levelno == logging.WARNING
+            and "does no work" in r.getMessage()]
 
 
 @pytest.mark.parametrize("model", ["sadowsky", "wunderlich"])

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from fem_ribbon import logs
+from fem_ribbon import diagnostics, logs
 from fem_ribbon.continuation import Continuation, ContinuationSettings
 from fem_ribbon.formulation import Formulation
 from fem_ribbon.observables import Sampler
@@ -88,6 +88,12 @@ def angle():
     return lateral("angle")
 
 
+def test_untwisted_arch_is_not_flagged(slope, angle):
+    """d = 0: the arch is planar (omega3 = 0), so its inflections are no warning."""
+    assert diagnostics.twisted_inflections(slope[0]) == []
+    assert diagnostics.twisted_inflections(angle[0]) == []
+
+
 def test_slope_inflection_is_a_jump_held_at_a_node(slope):
     """d = 0.2 (slope): omega1 changes sign across the node L/4, jumping from one finite value
     to another with omega3 ≠ 0 either side, and [H] there is of the order of the mean energy
@@ -122,6 +128,20 @@ def test_angle_inflection_moves_inside_an_element(angle):
     i = cross[0]
     assert abs(S[i] - 0.25) > 0.1 / N, S[i]  # off the node by a tenth of an element
     assert abs(v[i, 2]) > 0.2, v[i]
+
+
+def test_twisted_inflections_are_flagged(slope, angle, caplog):
+    """d = 0.2: both discretisations' states are flagged at the two inflections, one near each
+    of L/4 and 3L/4 (the jump pinned at the node, the crossing inside its element), with a
+    warning that names the mesh dependence."""
+    for stage in (slope, angle):
+        step_to(stage, 0.2)
+        found = diagnostics.twisted_inflections(stage[0])
+        assert len(found) == 2 and abs(found[0] - 0.25) < 2.0 / N, found
+        assert abs(found[0] + found[1] - 1.0) < 1e-6, found  # the main branch's symmetry
+    with caplog.at_level("WARNING", logger="fem_ribbon"):
+        diagnostics.warn_twisted_inflection(angle[0])
+    assert "depend on the mesh" in caplog.text and "wunderlich" in caplog.text, caplog.text
 
 
 def test_slope_and_angle_agree_on_the_energy(slope, angle):
