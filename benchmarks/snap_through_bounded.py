@@ -30,10 +30,16 @@ SCENE = {"rod": "snap_through_rod.toml", "sadowsky": "snap_through_sadowsky.toml
          "wunderlich": "snap_through_wunderlich.toml"}
 
 
-def scenes(case, elements, width, bound):
-    """Stage 1 and stage 2 scenes of one case, and d_max (t = 1)."""
+def scenes(case, elements, width, bound, refine_at=None, grading=1.0):
+    """Stage 1 and stage 2 scenes of one case, and d_max (t = 1); refine_at (S/L, one value or
+    a list) and grading (its power) grade the mesh (mesh.refine_at, mesh.grading)."""
     from snap_through import SCENES, stages
     overrides = {"mesh.elements": elements}
+    if refine_at is not None and grading != 1.0:
+        # the scene's length is L = 1 (snap_through_*.toml), so S/L is S
+        overrides.update({"mesh.refine_at": (refine_at[0] if len(refine_at) == 1
+                                             else list(refine_at)),
+                          "mesh.grading": grading})
     if case == "wunderlich":
         overrides.update({"ribbon.width": width, "mesh.eta_slope": "bounded",
                           "mesh.slope_bound": bound})
@@ -132,15 +138,42 @@ def branch_record(cont, head, scale, lines, t0):
             "wall_time_s": time.perf_counter() - t0}
 
 
+def fan_observer(fm, solver, length):
+    """Where the fans sit: per half of the strip (S < L/2, S > L/2), S/L of the largest
+    |eta' W| and the extent (S/L) of the cells where |eta' W| > 1 (half the bound 2)."""
+    from dolfinx.mesh import compute_midpoints
+    mesh = fm.mesh
+    n = mesh.topology.index_map(mesh.topology.dim).size_local
+    cells = np.arange(n, dtype=np.int32)
+    mid = compute_midpoints(mesh, mesh.topology.dim, cells)[:, 0] / length
+
+    def observe():
+        if solver._domain_expr is None:
+            return {}
+        # 1 − |eta' W|/2 at each cell's points (solver.striction_margin takes its minimum)
+        slope = 2.0 * (1.0 - solver._domain_expr.eval(cells).min(axis=1))
+        out = {}
+        for name, half in (("left", mid < 0.5), ("right", mid >= 0.5)):
+            s, v = mid[half], slope[half]
+            wide = s[v > 1.0]
+            # the centre of the cells at the largest slope (the bound is active over several)
+            out[f"fan_{name}_S"] = float(s[v >= v.max() - 1e-3 * max(v.max(), 1.0)].mean())
+            out[f"fan_{name}_max"] = float(v.max())
+            out[f"fan_{name}_extent"] = (float(wide.max() - wide.min()) if wide.size else 0.0)
+        return out
+    return observe
+
+
 def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_points=40,
-        after=4, branch_points=40, sign=1.0, stop_at_mirror=True, symmetric_points=0):
+        after=4, branch_points=40, sign=1.0, stop_at_mirror=True, symmetric_points=0,
+        refine_at=None, grading=1.0):
     """Stage 1, the main branch to just past its first bifurcation, the emanating branch."""
     from fem_ribbon.continuation import ContinuationSettings
     from fem_ribbon.observables import observe as observe_scene
-    short, second, scale = scenes(case, elements, width, bound)
+    short, second, scale = scenes(case, elements, width, bound, refine_at, grading)
     head = {"case": case, "elements": elements, "width": width if case == "wunderlich" else None,
             "bound": bound if case == "wunderlich" else None, "delta_over_L": DELTA,
-            "d_max": scale}
+            "d_max": scale, "refine_at": refine_at, "grading": grading}
     t0 = time.perf_counter()
     arch, err1 = run_or_stop(short)
     if err1:
@@ -148,6 +181,7 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
     fm, solver, sampler, problem = second_stage(arch, second)
     S_samples = list(np.linspace(0.0, 1.0, 33) * sampler.length)
     has_eta = fm.slope.variable is not None if fm.slope is not None else False
+    fans = fan_observer(fm, solver, sampler.length)
 
     def observe():
         out = {"end_force_y": observe_scene(sampler, ["end_force"], second)["end_force"][1]}
@@ -164,6 +198,7 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
             problem.residual_norm()  # the active set here
             out["active"] = problem.active_count()
             out["max_abs_eta_prime_w"] = float(2.0 * (1.0 - solver.striction_margin()))
+            out.update(fans())
         return out
 
     settings = ContinuationSettings(ds=ds, ds_min=1e-5, ds_max=ds_max, max_points=main_points,
@@ -200,11 +235,15 @@ def main():
                     help="follow the emanating branch past its mirror-symmetric state")
     ap.add_argument("--symmetric", type=int, default=0, metavar="N",
                     help="follow the mirror-symmetric family from d* for N points each way")
+    ap.add_argument("--refine-at", type=float, nargs="+", default=None, metavar="S",
+                    help="S/L where the mesh is graded (mesh.refine_at; several: a list)")
+    ap.add_argument("--grading", type=float, default=1.0,
+                    help="power of the grading towards --refine-at (mesh.grading)")
     ap.add_argument("--out", default="")
     args = ap.parse_args()
     rec = run(args.case, args.elements, args.width, args.bound, args.ds, args.ds_max,
               args.main_points, args.after, args.branch_points, args.sign,
-              not args.whole_loop, args.symmetric)
+              not args.whole_loop, args.symmetric, args.refine_at, args.grading)
     for sp in rec.get("specials", []):
         print(f"branch {sp['branch']}: {sp['kind']} at d/L = {sp['d_over_L']:.6g} "
               f"(± {sp['error']:.1e}) {sp['negative_before']} -> {sp['negative_after']}")
