@@ -139,27 +139,37 @@ def branch_record(cont, head, scale, lines, t0):
 
 
 def fan_observer(fm, solver, length):
-    """Where the fans sit: per half of the strip (S < L/2, S > L/2), S/L of the largest
-    |eta' W| and the extent (S/L) of the cells where |eta' W| > 1 (half the bound 2)."""
+    """Where the fans sit: the runs of consecutive cells where |eta' W| > 1 (half the bound 2),
+    each as [S/L first cell's centre, S/L last cell's centre, the largest |eta' W|, S/L of the
+    centre of the cells within 1e-3 of it], in S order; and per half of the strip (S < L/2,
+    S > L/2) the run nearest the arch's inflection (S/L = 1/4, 3/4)."""
     from dolfinx.mesh import compute_midpoints
     mesh = fm.mesh
     n = mesh.topology.index_map(mesh.topology.dim).size_local
     cells = np.arange(n, dtype=np.int32)
     mid = compute_midpoints(mesh, mesh.topology.dim, cells)[:, 0] / length
+    order = np.argsort(mid)
+    mid = mid[order]
 
     def observe():
         if solver._domain_expr is None:
             return {}
         # 1 − |eta' W|/2 at each cell's points (solver.striction_margin takes its minimum)
-        slope = 2.0 * (1.0 - solver._domain_expr.eval(cells).min(axis=1))
-        out = {}
-        for name, half in (("left", mid < 0.5), ("right", mid >= 0.5)):
-            s, v = mid[half], slope[half]
-            wide = s[v > 1.0]
-            # the centre of the cells at the largest slope (the bound is active over several)
-            out[f"fan_{name}_S"] = float(s[v >= v.max() - 1e-3 * max(v.max(), 1.0)].mean())
-            out[f"fan_{name}_max"] = float(v.max())
-            out[f"fan_{name}_extent"] = (float(wide.max() - wide.min()) if wide.size else 0.0)
+        slope = 2.0 * (1.0 - solver._domain_expr.eval(cells).min(axis=1))[order]
+        wide = np.flatnonzero(slope > 1.0)
+        runs = np.split(wide, np.flatnonzero(np.diff(wide) > 1) + 1) if wide.size else []
+        fans = []
+        for r in runs:
+            v = slope[r]
+            top = r[v >= v.max() - 1e-3]
+            fans.append([float(mid[r[0]]), float(mid[r[-1]]), float(v.max()),
+                         float(mid[top].mean())])
+        out = {"fans": fans}
+        for name, S0 in (("left", 0.25), ("right", 0.75)):
+            near = min(fans, key=lambda f: abs(f[3] - S0), default=None)
+            out[f"fan_{name}_S"] = near[3] if near else None
+            out[f"fan_{name}_max"] = near[2] if near else 0.0
+            out[f"fan_{name}_extent"] = (near[1] - near[0]) if near else 0.0
         return out
     return observe
 

@@ -1,0 +1,196 @@
+"""Gathers the Wunderlich runs of the lateral snap-through towards W -> 0 (issue #10,
+benchmark 3; benchmarks/snap_through_bounded.py, main branch to its first bifurcation d_b, on
+uniform and graded meshes) into benchmarks/results/snap_through_wlimit.json: per run d_b, the
+fold after it, where the fans sit there, the energy E/(D W) at d = 0.1 and 0.2; per width the
+finest mesh's d_b with its mesh error bar; and the fits of d_b(W) -> W = 0 (the Sadowsky limit).
+    PYTHONPATH=$PWD:$PWD/benchmarks /work/main/.venv/bin/python benchmarks/snap_through_wlimit_report.py
+"""
+import json
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+RES = Path("benchmarks/results")
+BOUNDED = RES / "snap_bounded_runs"
+SADOWSKY = RES / "snap_sadowsky_runs"
+OUT = RES / "snap_through_wlimit.json"
+D_TABLE = (0.1, 0.2)
+# (W/L, elements, grading, file); grading 1: uniform, else towards FAN (mesh.refine_at)
+RUNS = [
+    (0.2, 96, 1.0, BOUNDED / "wunderlich02_N96.json"),
+    (0.2, 192, 1.0, BOUNDED / "wunderlich02_N192.json"),
+    (0.15, 96, 1.0, BOUNDED / "wunderlich015_N96.json"),
+    (0.1, 96, 1.0, BOUNDED / "wunderlich01_N96.json"),
+    (0.1, 192, 1.0, BOUNDED / "wunderlich01_N192.json"),
+    (0.05, 96, 1.0, BOUNDED / "wunderlich005_N96.json"),
+    (0.05, 192, 1.0, BOUNDED / "wunderlich005_N192.json"),
+    (0.025, 192, 1.0, SADOWSKY / "wunderlich0025_N192.json"),
+    (0.025, 384, 1.0, SADOWSKY / "wunderlich0025_N384.json"),
+    (0.0125, 384, 1.0, SADOWSKY / "wunderlich00125_N384.json"),
+    (0.0125, 768, 1.0, BOUNDED / "wunderlich00125_N768.json"),
+]
+
+
+def first_bifurcation(r):
+    """The main branch's first located bifurcation 0 -> 1, and the fold right after it."""
+    sp = [s for s in r["specials"] if s["branch"] == 1]
+    bif = next((s for s in sp if s["kind"] == "bifurcation" and s["negative_before"] == 0), None)
+    fold = next((s for s in sp if s["kind"] == "fold" and bif is not None
+                 and s["d_over_L"] >= bif["d_over_L"] - 1e-3), None)
+    return bif, fold
+
+
+def main_stretch(r):
+    """The main branch's points up to its first turn back in d."""
+    pts = [p for p in r["points"] if p["branch"] == 1]
+    d = np.array([p["d_over_L"] for p in pts])
+    turn = np.flatnonzero(np.diff(d) < 0)
+    return pts[:turn[0] + 1] if len(turn) else pts
+
+
+def fan_at(pts, d_b):
+    """The fans' place (S/L of the largest |eta' W| per half) and extent at the last point
+    before d_b (None for runs without the fan observables)."""
+    before = [p for p in pts if p["d_over_L"] <= d_b]
+    p = before[-1] if before else pts[-1]
+    if "fan_left_S" not in p:
+        return None
+    return {"d_over_L": p["d_over_L"], **{k: p[k] for k in p if k.startswith("fan_")}}
+
+
+def summary(width, elements, grading, path):
+    """One run's d_b, fold, fans and energies at D_TABLE."""
+    r = json.loads(path.read_text())
+    bif, fold = first_bifurcation(r)
+    pts = main_stretch(r)
+    d = np.array([p["d_over_L"] for p in pts])
+    E = np.array([p["energy"] for p in pts]) / width  # E/(D W), D = 1 N m, L = 1 m
+    row = {"width": width, "elements": elements, "grading": grading,
+           "refine_at": r.get("refine_at"), "file": str(path),
+           "d_b": bif["d_over_L"] if bif else None, "d_b_error": bif["error"] if bif else None,
+           "fold_after": fold["d_over_L"] if fold else None,
+           "fan_at_d_b": fan_at(pts, bif["d_over_L"]) if bif else None,
+           "energy_at": {f"{x:g}": (float(np.interp(x, d, E)) if d[-1] >= x else None)
+                         for x in D_TABLE},
+           "d_reached": float(d[-1]), "wall_time_s": r.get("wall_time_s"),
+           "stop": [b["stop_reason"] for b in r["branches"]][:1]}
+    return row
+
+
+def per_width(rows):
+    """Per width: the finest mesh's d_b and |finest − next| as its error bar."""
+    out = {}
+    for w in sorted({r["width"] for r in rows}):
+        rs = sorted((r for r in rows if r["width"] == w and r["d_b"] is not None),
+                    key=lambda r: min_h(r))
+        if not rs:
+            continue
+        err = abs(rs[0]["d_b"] - rs[1]["d_b"]) if len(rs) > 1 else None
+        out[w] = {"d_b": rs[0]["d_b"], "mesh_error": err, "finest": rs[0]["file"],
+                  "meshes": [(r["elements"], r["grading"], r["d_b"]) for r in rs]}
+    return out
+
+
+def min_h(r):
+    """The run's resolution key: the element size at the fans, h_fan/L (uniform: 1/N; graded
+    by p towards the fans: about p c / n_piece^p with c ≈ 0.24, n_piece ≈ 0.24 N)."""
+    if r["grading"] == 1.0:
+        return 1.0 / r["elements"]
+    return 0.24 / (0.24 * r["elements"]) ** r["grading"]
+
+
+def power_fit(W, d, sigma):
+    """d_b = a − b W^p, weighted by the mesh errors."""
+    (a, b, p), cov = curve_fit(lambda w, a, b, p: a - b * w ** p, W, d, p0=(0.3, 0.4, 0.5),
+                               sigma=sigma, absolute_sigma=False, maxfev=20000)
+    return {"a": float(a), "b": float(b), "p": float(p),
+            "a_std": float(np.sqrt(cov[0, 0])), "p_std": float(np.sqrt(cov[2, 2])),
+            "max_residual": float(np.max(np.abs(a - b * W ** p - d)))}
+
+
+def fixed_power(W, d, p):
+    """Least squares d_b = a − b W^p for a given p (np.polyfit in W^p)."""
+    b, a = np.polyfit(W ** p, d, 1)
+    return {"p": p, "a": float(a), "max_residual": float(np.max(np.abs(a + b * W ** p - d)))}
+
+
+def halving(W, d):
+    """For widths halving: the exponents p_k = log2(Δ_k / Δ_k+1) of the successive differences,
+    and the geometric (Aitken) limit d_b(W_min) + Δ_last r / (1 − r), r = Δ_last / Δ_prev."""
+    order = np.argsort(W)[::-1]
+    W, d = W[order], d[order]
+    keep = [0]
+    for i in range(1, len(W)):  # only the exact halvings
+        if np.isclose(W[i], W[keep[-1]] / 2.0):
+            keep.append(i)
+    W, d = W[keep], d[keep]
+    D = np.diff(d)
+    p = [float(np.log2(D[k] / D[k + 1])) if D[k] * D[k + 1] > 0 else None
+         for k in range(len(D) - 1)]
+    r = D[-1] / D[-2] if len(D) > 1 else np.nan
+    return {"widths": W.tolist(), "d_b": d.tolist(), "differences": D.tolist(), "p": p,
+            "aitken_limit": float(d[-1] + D[-1] * r / (1.0 - r)) if abs(r) < 1 else None}
+
+
+def loglog(W, d, a):
+    """np.polyfit of log(a − d_b) against log W for a given limit a: the slope is p."""
+    ok = a - d > 0
+    p, c = np.polyfit(np.log(W[ok]), np.log(a - d[ok]), 1)
+    return {"a": float(a), "p": float(p), "b": float(np.exp(c))}
+
+
+def fits(table, narrowest=None):
+    """The fits of d_b(W) to W = 0, and their spread over the data shifted by ± mesh errors
+    and with an end point dropped."""
+    ws = sorted(table)[:narrowest] if narrowest else sorted(table)
+    W = np.array(ws)
+    d = np.array([table[w]["d_b"] for w in ws])
+    e = np.array([table[w]["mesh_error"] or 2e-3 for w in ws])
+    sigma = np.maximum(e, 1e-4)
+    out = {"widths": ws, "d_b": d.tolist(), "mesh_error": e.tolist(),
+           "power": power_fit(W, d, sigma),
+           "sqrt": fixed_power(W, d, 0.5), "linear": fixed_power(W, d, 1.0),
+           "linear_3_narrowest": fixed_power(W[:3], d[:3], 1.0),
+           "quadratic_4_narrowest_at_0": float(np.polyfit(W[:4], d[:4], 2)[-1]),
+           "halving": halving(W, d)}
+    out["loglog"] = loglog(W, d, out["power"]["a"])
+    spread = []
+    for k in range(len(W)):  # shift one point by ± its error ...
+        for s in (-1.0, 1.0):
+            dd = d.copy()
+            dd[k] += s * e[k]
+            spread.append(("shift", ws[k], s, _safe_a(W, dd, sigma)))
+    for k in (0, len(W) - 1):  # ... or drop an end point
+        m = np.arange(len(W)) != k
+        spread.append(("drop", ws[k], 0, _safe_a(W[m], d[m], sigma[m])))
+    a = [x[3][0] for x in spread if x[3] is not None]
+    out["spread"] = {"a_min": float(min(a)), "a_max": float(max(a)), "cases": spread}
+    return out
+
+
+def _safe_a(W, d, sigma):
+    """power_fit's (a, p), None where it does not converge."""
+    try:
+        f = power_fit(W, d, sigma)
+    except RuntimeError:
+        return None
+    return (f["a"], f["p"])
+
+
+def main():
+    rows = [summary(*run) for run in RUNS if run[3].exists()]
+    table = per_width(rows)
+    out = {"runs": rows, "d_b": {f"{w:g}": v for w, v in table.items()}}
+    narrow = {w: v for w, v in table.items() if w != 0.15}  # 0.15: one mesh only
+    out["fit"] = fits(narrow)
+    OUT.write_text(json.dumps(out, indent=1))
+    for r in rows:
+        print(r["width"], r["elements"], r["grading"], r["d_b"], r["fold_after"],
+              (r["fan_at_d_b"] or {}).get("fan_left_S"), r["energy_at"])
+    print(json.dumps({k: v for k, v in out["fit"].items() if k != "spread"}, indent=1))
+    print(out["fit"]["spread"]["a_min"], out["fit"]["spread"]["a_max"])
+
+
+if __name__ == "__main__":
+    main()
