@@ -16,19 +16,30 @@ BOUNDED = RES / "snap_bounded_runs"
 SADOWSKY = RES / "snap_sadowsky_runs"
 OUT = RES / "snap_through_wlimit.json"
 D_TABLE = (0.1, 0.2)
-# (W/L, elements, grading, file); grading 1: uniform, else towards FAN (mesh.refine_at)
+# (W/L, elements, family, file): family "uniform", or "graded" (mesh.grading = 2 towards the
+# clamps' neighbourhood S = 0.002, 0.998 and the fans near d_b, the run's refine_at); runs
+# graded towards the fans only ("fans only") coarsen the clamps' boundary layer
 RUNS = [
-    (0.2, 96, 1.0, BOUNDED / "wunderlich02_N96.json"),
-    (0.2, 192, 1.0, BOUNDED / "wunderlich02_N192.json"),
-    (0.15, 96, 1.0, BOUNDED / "wunderlich015_N96.json"),
-    (0.1, 96, 1.0, BOUNDED / "wunderlich01_N96.json"),
-    (0.1, 192, 1.0, BOUNDED / "wunderlich01_N192.json"),
-    (0.05, 96, 1.0, BOUNDED / "wunderlich005_N96.json"),
-    (0.05, 192, 1.0, BOUNDED / "wunderlich005_N192.json"),
-    (0.025, 192, 1.0, SADOWSKY / "wunderlich0025_N192.json"),
-    (0.025, 384, 1.0, SADOWSKY / "wunderlich0025_N384.json"),
-    (0.0125, 384, 1.0, SADOWSKY / "wunderlich00125_N384.json"),
-    (0.0125, 768, 1.0, BOUNDED / "wunderlich00125_N768.json"),
+    (0.2, 96, "uniform", BOUNDED / "wunderlich02_N96.json"),
+    (0.2, 192, "uniform", BOUNDED / "wunderlich02_N192.json"),
+    (0.15, 96, "uniform", BOUNDED / "wunderlich015_N96.json"),
+    (0.1, 96, "uniform", BOUNDED / "wunderlich01_N96.json"),
+    (0.1, 192, "uniform", BOUNDED / "wunderlich01_N192.json"),
+    (0.05, 96, "uniform", BOUNDED / "wunderlich005_N96.json"),
+    (0.05, 192, "uniform", BOUNDED / "wunderlich005_N192.json"),
+    (0.05, 192, "graded", BOUNDED / "wunderlich005_N192_g2c.json"),
+    (0.05, 384, "graded", BOUNDED / "wunderlich005_N384_g2c.json"),
+    (0.025, 192, "uniform", BOUNDED / "wunderlich0025_N192.json"),
+    (0.025, 384, "uniform", SADOWSKY / "wunderlich0025_N384.json"),
+    (0.025, 192, "fans only", BOUNDED / "wunderlich0025_N192_g2.json"),
+    (0.025, 192, "graded", BOUNDED / "wunderlich0025_N192_g2c.json"),
+    (0.025, 384, "graded", BOUNDED / "wunderlich0025_N384_g2c.json"),
+    (0.0125, 384, "uniform", SADOWSKY / "wunderlich00125_N384.json"),
+    (0.0125, 768, "uniform", BOUNDED / "wunderlich00125_N768.json"),
+    (0.0125, 192, "graded", BOUNDED / "wunderlich00125_N192_g2c.json"),
+    (0.0125, 384, "graded", BOUNDED / "wunderlich00125_N384_g2c.json"),
+    (0.00625, 192, "graded", BOUNDED / "wunderlich000625_N192_g2c.json"),
+    (0.00625, 384, "graded", BOUNDED / "wunderlich000625_N384_g2c.json"),
 ]
 
 
@@ -59,18 +70,31 @@ def fan_at(pts, d_b):
     return {"d_over_L": p["d_over_L"], **{k: p[k] for k in p if k.startswith("fan_")}}
 
 
-def summary(width, elements, grading, path):
-    """One run's d_b, fold, fans and energies at D_TABLE."""
+def element_sizes(r, fan):
+    """h/L at the fan's centre and at the clamps (the first element) of the run's mesh."""
+    from fem_ribbon.formulation import graded_vertices
+    n, c, p = r["elements"], r.get("refine_at"), r.get("grading") or 1.0
+    v = graded_vertices(n, 1.0, c, p) if c is not None and p != 1.0 else None
+    v = np.linspace(0.0, 1.0, n + 1) if v is None else np.asarray(v)
+    h = np.diff(v)
+    S = fan["fan_left_S"] if fan and fan.get("fan_left_S") is not None else 0.24
+    return float(h[min(np.searchsorted(v, S) - 1, n - 1)]), float(h[0])
+
+
+def summary(width, elements, family, path):
+    """One run's d_b, fold, fans, element sizes and energies at D_TABLE."""
     r = json.loads(path.read_text())
     bif, fold = first_bifurcation(r)
     pts = main_stretch(r)
     d = np.array([p["d_over_L"] for p in pts])
     E = np.array([p["energy"] for p in pts]) / width  # E/(D W), D = 1 N m, L = 1 m
-    row = {"width": width, "elements": elements, "grading": grading,
-           "refine_at": r.get("refine_at"), "file": str(path),
+    fan = fan_at(pts, bif["d_over_L"]) if bif else None
+    h_fan, h_clamp = element_sizes(r, fan)
+    row = {"width": width, "elements": elements, "family": family,
+           "refine_at": r.get("refine_at"), "grading": r.get("grading"), "file": str(path),
+           "h_fan_over_W": h_fan / width, "h_clamp_over_W": h_clamp / width,
            "d_b": bif["d_over_L"] if bif else None, "d_b_error": bif["error"] if bif else None,
-           "fold_after": fold["d_over_L"] if fold else None,
-           "fan_at_d_b": fan_at(pts, bif["d_over_L"]) if bif else None,
+           "fold_after": fold["d_over_L"] if fold else None, "fan_at_d_b": fan,
            "energy_at": {f"{x:g}": (float(np.interp(x, d, E)) if d[-1] >= x else None)
                          for x in D_TABLE},
            "d_reached": float(d[-1]), "wall_time_s": r.get("wall_time_s"),
@@ -79,25 +103,22 @@ def summary(width, elements, grading, path):
 
 
 def per_width(rows):
-    """Per width: the finest mesh's d_b and |finest − next| as its error bar."""
+    """Per width: d_b of the finest run of the best family there (graded, else uniform), and
+    |finest − next finer| of that family as its error bar."""
     out = {}
     for w in sorted({r["width"] for r in rows}):
-        rs = sorted((r for r in rows if r["width"] == w and r["d_b"] is not None),
-                    key=lambda r: min_h(r))
+        rs = [r for r in rows if r["width"] == w and r["d_b"] is not None]
+        for family in ("graded", "uniform"):
+            fam = sorted((r for r in rs if r["family"] == family), key=lambda r: -r["elements"])
+            if fam:
+                break
         if not rs:
             continue
-        err = abs(rs[0]["d_b"] - rs[1]["d_b"]) if len(rs) > 1 else None
-        out[w] = {"d_b": rs[0]["d_b"], "mesh_error": err, "finest": rs[0]["file"],
-                  "meshes": [(r["elements"], r["grading"], r["d_b"]) for r in rs]}
+        err = abs(fam[0]["d_b"] - fam[1]["d_b"]) if len(fam) > 1 else None
+        out[w] = {"d_b": fam[0]["d_b"], "mesh_error": err, "family": family,
+                  "finest": fam[0]["file"],
+                  "meshes": [(r["elements"], r["family"], r["d_b"]) for r in rs]}
     return out
-
-
-def min_h(r):
-    """The run's resolution key: the element size at the fans, h_fan/L (uniform: 1/N; graded
-    by p towards the fans: about p c / n_piece^p with c ≈ 0.24, n_piece ≈ 0.24 N)."""
-    if r["grading"] == 1.0:
-        return 1.0 / r["elements"]
-    return 0.24 / (0.24 * r["elements"]) ** r["grading"]
 
 
 def power_fit(W, d, sigma):
@@ -186,8 +207,9 @@ def main():
     out["fit"] = fits(narrow)
     OUT.write_text(json.dumps(out, indent=1))
     for r in rows:
-        print(r["width"], r["elements"], r["grading"], r["d_b"], r["fold_after"],
-              (r["fan_at_d_b"] or {}).get("fan_left_S"), r["energy_at"])
+        print(r["width"], r["elements"], r["family"], r["d_b"], r["fold_after"],
+              (r["fan_at_d_b"] or {}).get("fan_left_S"), round(r["h_fan_over_W"], 3),
+              round(r["h_clamp_over_W"], 3), r["energy_at"])
     print(json.dumps({k: v for k, v in out["fit"].items() if k != "spread"}, indent=1))
     print(out["fit"]["spread"]["a_min"], out["fit"]["spread"]["a_max"])
 
