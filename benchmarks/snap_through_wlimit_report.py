@@ -35,11 +35,11 @@ RUNS = [
     (0.025, 192, "graded", BOUNDED / "wunderlich0025_N192_g2c.json"),
     (0.025, 384, "graded", BOUNDED / "wunderlich0025_N384_g2c.json"),
     (0.0125, 384, "uniform", SADOWSKY / "wunderlich00125_N384.json"),
-    (0.0125, 768, "uniform", BOUNDED / "wunderlich00125_N768.json"),
     (0.0125, 192, "graded", BOUNDED / "wunderlich00125_N192_g2c.json"),
     (0.0125, 384, "graded", BOUNDED / "wunderlich00125_N384_g2c.json"),
-    (0.00625, 192, "graded", BOUNDED / "wunderlich000625_N192_g2c.json"),
-    (0.00625, 384, "graded", BOUNDED / "wunderlich000625_N384_g2c.json"),
+    (0.0125, 384, "graded", BOUNDED / "wunderlich00125_N384_g2c223.json"),
+    (0.00625, 192, "graded", BOUNDED / "wunderlich000625_N192_g2c220.json"),
+    (0.00625, 384, "graded", BOUNDED / "wunderlich000625_N384_g2c220.json"),
 ]
 
 
@@ -103,19 +103,21 @@ def summary(width, elements, family, path):
 
 
 def per_width(rows):
-    """Per width: d_b of the finest run of the best family there (graded, else uniform), and
-    |finest − next finer| of that family as its error bar."""
+    """Per width: d_b of the best resolved run (smallest h at the fan) of the best family there
+    (graded, else uniform), and |best − next best| of that family as its error bar."""
     out = {}
     for w in sorted({r["width"] for r in rows}):
         rs = [r for r in rows if r["width"] == w and r["d_b"] is not None]
         for family in ("graded", "uniform"):
-            fam = sorted((r for r in rs if r["family"] == family), key=lambda r: -r["elements"])
+            fam = sorted((r for r in rs if r["family"] == family),
+                         key=lambda r: (r["h_fan_over_W"], -r["elements"]))
             if fam:
                 break
         if not rs:
             continue
         err = abs(fam[0]["d_b"] - fam[1]["d_b"]) if len(fam) > 1 else None
         out[w] = {"d_b": fam[0]["d_b"], "mesh_error": err, "family": family,
+                  "h_fan_over_W": [r["h_fan_over_W"] for r in fam[:2]],
                   "finest": fam[0]["file"],
                   "meshes": [(r["elements"], r["family"], r["d_b"]) for r in rs]}
     return out
