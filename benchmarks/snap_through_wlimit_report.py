@@ -16,6 +16,10 @@ BOUNDED = RES / "snap_bounded_runs"
 SADOWSKY = RES / "snap_sadowsky_runs"
 OUT = RES / "snap_through_wlimit.json"
 D_TABLE = (0.1, 0.2)
+# the widths fitted: 0.15 has one mesh only; 0.00625 is not resolved on the meshes run (its
+# fan, W wide, travels over 0.25 ... 0.22 as d grows, out of the graded zone; the N = 192 run
+# folds spuriously at d = 0.155)
+FIT_WIDTHS = (0.0125, 0.025, 0.05, 0.1, 0.2)
 # (W/L, elements, family, file): family "uniform", or "graded" (mesh.grading = 2 towards the
 # clamps' neighbourhood S = 0.002, 0.998 and the fans near d_b, the run's refine_at); runs
 # graded towards the fans only ("fans only") coarsen the clamps' boundary layer
@@ -38,8 +42,9 @@ RUNS = [
     (0.0125, 192, "graded", BOUNDED / "wunderlich00125_N192_g2c.json"),
     (0.0125, 384, "graded", BOUNDED / "wunderlich00125_N384_g2c.json"),
     (0.0125, 384, "graded", BOUNDED / "wunderlich00125_N384_g2c223.json"),
+    (0.0125, 512, "graded", BOUNDED / "wunderlich00125_N512_g2c.json"),
     (0.00625, 192, "graded", BOUNDED / "wunderlich000625_N192_g2c220.json"),
-    (0.00625, 384, "graded", BOUNDED / "wunderlich000625_N384_g2c220.json"),
+    (0.00625, 384, "graded", BOUNDED / "wunderlich000625_N384_g2c235.json"),
 ]
 
 
@@ -61,24 +66,30 @@ def main_stretch(r):
 
 
 def fan_at(pts, d_b):
-    """The fans' place (S/L of the largest |eta' W| per half) and extent at the last point
-    before d_b (None for runs without the fan observables)."""
+    """The fans' place (S/L of the largest |eta' W| per half), extent and, for the left one, its
+    run of cells [first, last] (S/L), at the last point before d_b (None for runs without the
+    fan observables)."""
     before = [p for p in pts if p["d_over_L"] <= d_b]
     p = before[-1] if before else pts[-1]
-    if "fan_left_S" not in p:
+    if "fans" not in p:
         return None
-    return {"d_over_L": p["d_over_L"], **{k: p[k] for k in p if k.startswith("fan_")}}
+    left = min(p["fans"], key=lambda f: abs(f[3] - 0.25), default=None)
+    clamp = min(p["fans"], key=lambda f: f[0], default=None)
+    return {"d_over_L": p["d_over_L"], **{k: p[k] for k in p if k.startswith("fan_")},
+            "left_run": left[:2] if left else None,
+            "clamp_run": clamp[:2] if clamp and clamp[0] < 0.05 else None}
 
 
 def element_sizes(r, fan):
-    """h/L at the fan's centre and at the clamps (the first element) of the run's mesh."""
+    """h/L, the largest over the left fan's run of cells (uniform: 1/N), and over the first
+    0.01 L (the clamp's layer), of the run's mesh."""
     from fem_ribbon.formulation import graded_vertices
     n, c, p = r["elements"], r.get("refine_at"), r.get("grading") or 1.0
     v = graded_vertices(n, 1.0, c, p) if c is not None and p != 1.0 else None
-    v = np.linspace(0.0, 1.0, n + 1) if v is None else np.asarray(v)
-    h = np.diff(v)
-    S = fan["fan_left_S"] if fan and fan.get("fan_left_S") is not None else 0.24
-    return float(h[min(np.searchsorted(v, S) - 1, n - 1)]), float(h[0])
+    v = np.asarray(np.linspace(0.0, 1.0, n + 1) if v is None else v)
+    h, mid = np.diff(v), 0.5 * (v[1:] + v[:-1])
+    a, b = fan["left_run"] if fan and fan.get("left_run") else (0.22, 0.24)
+    return float(h[(mid >= a - 1e-12) & (mid <= b + 1e-12)].max()), float(h[mid < 0.01].max())
 
 
 def summary(width, elements, family, path):
@@ -104,7 +115,7 @@ def summary(width, elements, family, path):
 
 def per_width(rows):
     """Per width: d_b of the best resolved run (smallest h at the fan) of the best family there
-    (graded, else uniform), and |best − next best| of that family as its error bar."""
+    (graded, else uniform), with a mesh error bar."""
     out = {}
     for w in sorted({r["width"] for r in rows}):
         rs = [r for r in rows if r["width"] == w and r["d_b"] is not None]
@@ -115,8 +126,13 @@ def per_width(rows):
                 break
         if not rs:
             continue
-        err = abs(fam[0]["d_b"] - fam[1]["d_b"]) if len(fam) > 1 else None
+        # the error bar: the largest change from the best run to the family's runs with at
+        # least half its elements (the mesh halved, or the grading's centre moved)
+        others = [r for r in fam[1:] if 2 * r["elements"] >= fam[0]["elements"]]
+        err = max(abs(fam[0]["d_b"] - r["d_b"]) for r in others) if others else None
+        spread = [r["d_b"] for r in fam]
         out[w] = {"d_b": fam[0]["d_b"], "mesh_error": err, "family": family,
+                  "family_range": [min(spread), max(spread)],
                   "h_fan_over_W": [r["h_fan_over_W"] for r in fam[:2]],
                   "finest": fam[0]["file"],
                   "meshes": [(r["elements"], r["family"], r["d_b"]) for r in rs]}
@@ -205,7 +221,7 @@ def main():
     rows = [summary(*run) for run in RUNS if run[3].exists()]
     table = per_width(rows)
     out = {"runs": rows, "d_b": {f"{w:g}": v for w, v in table.items()}}
-    narrow = {w: v for w, v in table.items() if w != 0.15}  # 0.15: one mesh only
+    narrow = {w: v for w, v in table.items() if w in FIT_WIDTHS}
     out["fit"] = fits(narrow)
     OUT.write_text(json.dumps(out, indent=1))
     for r in rows:
