@@ -17,8 +17,8 @@ SADOWSKY = RES / "snap_sadowsky_runs"
 OUT = RES / "snap_through_wlimit.json"
 D_TABLE = (0.1, 0.2)
 # the widths fitted: 0.15 has one mesh only; 0.00625 is not resolved on the meshes run (its
-# fan, W wide, travels over 0.25 ... 0.22 as d grows, out of the graded zone; the N = 192 run
-# folds spuriously at d = 0.155)
+# fan, W wide, travels over 0.25 ... 0.22 as d grows, out of the graded zone: N = 192 folds
+# spuriously at d = 0.155, N = 384 has no located bifurcation up to its last point)
 FIT_WIDTHS = (0.0125, 0.025, 0.05, 0.1, 0.2)
 # (W/L, elements, family, file): family "uniform", or "graded" (mesh.grading = 2 towards the
 # clamps' neighbourhood S = 0.002, 0.998 and the fans near d_b, the run's refine_at); runs
@@ -51,7 +51,8 @@ RUNS = [
 def first_bifurcation(r):
     """The main branch's first located bifurcation 0 -> 1, and the fold right after it."""
     sp = [s for s in r["specials"] if s["branch"] == 1]
-    bif = next((s for s in sp if s["kind"] == "bifurcation" and s["negative_before"] == 0), None)
+    bif = next((s for s in sp if s["kind"] == "bifurcation" and s["negative_before"] == 0
+                and s["located"]), None)
     fold = next((s for s in sp if s["kind"] == "fold" and bif is not None
                  and s["d_over_L"] >= bif["d_over_L"] - 1e-3), None)
     return bif, fold
@@ -114,14 +115,14 @@ def summary(width, elements, family, path):
 
 
 def per_width(rows):
-    """Per width: d_b of the best resolved run (smallest h at the fan) of the best family there
-    (graded, else uniform), with a mesh error bar."""
+    """Per width: d_b of the best resolved run (most elements, then smallest h at the fan) of
+    the best family there (graded, else uniform), with a mesh error bar."""
     out = {}
     for w in sorted({r["width"] for r in rows}):
         rs = [r for r in rows if r["width"] == w and r["d_b"] is not None]
         for family in ("graded", "uniform"):
             fam = sorted((r for r in rs if r["family"] == family),
-                         key=lambda r: (r["h_fan_over_W"], -r["elements"]))
+                         key=lambda r: (-r["elements"], r["h_fan_over_W"]))
             if fam:
                 break
         if not rs:
@@ -219,6 +220,7 @@ def _safe_a(W, d, sigma):
 
 def main():
     rows = [summary(*run) for run in RUNS if run[3].exists()]
+    rows = [r for r in rows if r["d_b"] is not None] + [r for r in rows if r["d_b"] is None]
     table = per_width(rows)
     out = {"runs": rows, "d_b": {f"{w:g}": v for w, v in table.items()}}
     narrow = {w: v for w, v in table.items() if w in FIT_WIDTHS}
