@@ -228,13 +228,23 @@ def run(case, elements, width=0.1, bound=0.999, ds=0.02, ds_max=0.05, main_point
     return branch_record(cont, head, scale, lines, t0)
 
 
+def case_arguments(ap, elements, width):
+    """The options naming one case and its mesh (--case, --elements, --width, --bound,
+    --refine-at, --grading), shared with the drivers built on this one."""
+    ap.add_argument("--case", choices=tuple(SCENE), default="wunderlich")
+    ap.add_argument("--elements", type=int, default=elements)
+    ap.add_argument("--width", type=float, default=width)
+    ap.add_argument("--bound", type=float, default=0.999)
+    ap.add_argument("--refine-at", type=float, nargs="+", default=None, metavar="S",
+                    help="S/L where the mesh is graded (mesh.refine_at; several: a list)")
+    ap.add_argument("--grading", type=float, default=1.0,
+                    help="power of the grading towards --refine-at (mesh.grading)")
+
+
 def main():
     logs.configure()
     ap = argparse.ArgumentParser()
-    ap.add_argument("--case", choices=tuple(SCENE), default="wunderlich")
-    ap.add_argument("--elements", type=int, default=96)
-    ap.add_argument("--width", type=float, default=0.1)
-    ap.add_argument("--bound", type=float, default=0.999)
+    case_arguments(ap, elements=96, width=0.1)
     ap.add_argument("--ds", type=float, default=0.02)
     ap.add_argument("--ds-max", type=float, default=0.05)
     ap.add_argument("--main-points", type=int, default=40)
@@ -245,10 +255,6 @@ def main():
                     help="follow the emanating branch past its mirror-symmetric state")
     ap.add_argument("--symmetric", type=int, default=0, metavar="N",
                     help="follow the mirror-symmetric family from d* for N points each way")
-    ap.add_argument("--refine-at", type=float, nargs="+", default=None, metavar="S",
-                    help="S/L where the mesh is graded (mesh.refine_at; several: a list)")
-    ap.add_argument("--grading", type=float, default=1.0,
-                    help="power of the grading towards --refine-at (mesh.grading)")
     ap.add_argument("--out", default="")
     args = ap.parse_args()
     rec = run(args.case, args.elements, args.width, args.bound, args.ds, args.ds_max,

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from common import run_or_stop, second_stage
-from snap_through_bounded import DELTA, SCENE, continuation_class
+from snap_through_bounded import DELTA, SCENE, case_arguments, continuation_class
 from fem_ribbon import logs
 
 __all__ = ["scenes", "regions", "measure", "run"]
@@ -260,12 +260,7 @@ def run(case, elements, width, bound, refine_at, grading, count, w_ref, fan_wind
 def main():
     logs.configure()
     ap = argparse.ArgumentParser()
-    ap.add_argument("--case", choices=tuple(SCENE), default="wunderlich")
-    ap.add_argument("--elements", type=int, default=192)
-    ap.add_argument("--width", type=float, default=0.05)
-    ap.add_argument("--bound", type=float, default=0.999)
-    ap.add_argument("--refine-at", type=float, nargs="+", default=None)
-    ap.add_argument("--grading", type=float, default=1.0)
+    case_arguments(ap, elements=192, width=0.05)
     ap.add_argument("--count", type=int, default=6)
     ap.add_argument("--main-points", type=int, default=40)
     ap.add_argument("--w-ref", type=float, default=None,
